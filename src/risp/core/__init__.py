@@ -1,0 +1,1 @@
+"""Numerical core: plain floats and arrays, SI units and radians, numba-compiled."""

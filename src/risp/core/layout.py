@@ -1,0 +1,77 @@
+"""Named states, controls and outputs, declared once.
+
+Every vector layout in risp derives from these enums. numba treats IntEnum members as
+compile-time integer constants, so the compiled core indexes with ``x[S.u]`` at no cost.
+"""
+from enum import IntEnum
+
+
+class S(IntEnum):
+    """State vector layout (SI units, radians; earth axes north-east-down)."""
+
+    u = 0  # body-axis velocity components, m/s
+    v = 1
+    w = 2
+    p = 3  # body rates, rad/s
+    q = 4
+    r = 5
+    phi = 6  # Euler angles, rad
+    theta = 7
+    psi = 8
+    xe = 9  # earth position, m (ze positive down)
+    ye = 10
+    ze = 11
+    omega = 12  # main-rotor speed, rad/s (the seventh degree of freedom)
+    lam0 = 13  # Pitt-Peters inflow states (used when dynamic inflow is on)
+    lam1s = 14
+    lam1c = 15
+    qe = 16  # engine torque delivered at the main-rotor shaft, N m
+    xgov = 17  # governor integral of the rotorspeed error, rad
+
+
+class U(IntEnum):
+    """Control vector layout (rad). Main-rotor controls are blade pitch at the root."""
+
+    theta0 = 0
+    theta1s = 1
+    theta1c = 2
+    theta0tr = 3
+
+
+class Y(IntEnum):
+    """Model outputs (diagnostics computed from state and controls)."""
+
+    ct = 0  # main-rotor thrust coefficient
+    lam0 = 1  # main-rotor uniform inflow ratio (induced)
+    beta0 = 2  # coning, rad
+    beta1c = 3  # longitudinal flapping (hub-wind axes, + blade up at psi=0, i.e. disc tilted forward)
+    beta1s = 4  # lateral flapping (+ blade up at psi=90 deg)
+    power_mr = 5  # main-rotor shaft power, W
+    power_tr = 6  # tail-rotor shaft power, W
+    power = 7  # total shaft power, W
+    thrust_mr = 8  # N
+    thrust_tr = 9  # N
+    torque_mr = 10  # N m
+    airspeed = 11  # m/s
+    alpha_f = 12  # fuselage incidence, rad
+    beta_f = 13  # fuselage sideslip, rad
+    mu = 14  # advance ratio
+    ct_tr = 15
+    lam0_tr = 16
+
+
+NX = len(S)
+NU = len(U)
+NY = len(Y)
+
+STATE_NAMES = tuple(m.name for m in S)
+CONTROL_NAMES = tuple(m.name for m in U)
+OUTPUT_NAMES = tuple(m.name for m in Y)
+
+# Units of each named signal at the user edge (SI internally; angles shown in degrees).
+STATE_UNITS = {
+    "u": "mps", "v": "mps", "w": "mps", "p": "degps", "q": "degps", "r": "degps",
+    "phi": "deg", "theta": "deg", "psi": "deg", "xe": "m", "ye": "m", "ze": "m",
+    "omega": "radps", "lam0": "", "lam1s": "", "lam1c": "", "qe": "Nm", "xgov": "rad",
+}
+ANGULAR_STATES = frozenset({"p", "q", "r", "phi", "theta", "psi"})
