@@ -1,0 +1,218 @@
+"""Run the cases of a sweep that the store does not have yet, locally or on a Dask cluster.
+
+Workers only compute; the parent writes every result as it arrives (single SQLite writer,
+one commit per case), so stopping at any point (Ctrl-C, kill) leaves a consistent store
+and the next run resumes with the missing cases.
+"""
+from __future__ import annotations
+
+import functools
+import multiprocessing
+import os
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+from tqdm.auto import tqdm
+
+from risp.errors import RispError
+from risp.sweep.spec import Case, Sweep, canonical_json
+from risp.sweep.store import SweepStore
+
+
+class SchedulerError(RispError):
+    """The Dask scheduler cannot be reached (raised before anything is written)."""
+
+
+class SweepError(RispError):
+    """The sweep could not go on (e.g. a worker process died); finished cases are kept."""
+
+
+@dataclass
+class SweepReport:
+    sweep_id: str
+    out_dir: Path
+    total: int  # cases in the sweep
+    already_done: int  # found in the store (resume)
+    ran: int  # recorded by this run
+    errors: int  # of those, status == 'error'
+    interrupted: bool
+    elapsed_s: float
+    results: Path
+
+    @property
+    def cases_per_s(self) -> float:
+        return self.ran / self.elapsed_s if self.elapsed_s > 0 else 0.0
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(f"{type(e).__name__}: {e}".split())
+
+
+def execute_case(case_fn, case: Case) -> dict:
+    """Runs in the worker: a failing case becomes an error record instead of stopping the sweep."""
+    t0 = time.perf_counter()
+    try:
+        rec = dict(case_fn(case))
+    except Exception as e:  # not BaseException: Ctrl-C must still stop the worker
+        rec = {"status": "error", "reason": "exception", "error": _one_line(e)}
+    rec.setdefault("compute_s", time.perf_counter() - t0)
+    return rec
+
+
+def base_row(case: Case) -> dict:
+    """Identity columns, from the case spec; the case_fn record may refine the descriptive ones."""
+    s = case.spec_dict
+    m = s.get("manoeuvre") if isinstance(s.get("manoeuvre"), dict) else {}
+    return {
+        "case_id": case.case_id, "method": case.method,
+        "aircraft": str(s.get("aircraft", "")), "type": str(m.get("type", "")),
+        **{k: m.get(k) for k in ("speed_kt", "height_m", "offset_m", "distance_m", "duration_s")},
+        "constraint_": s.get("constraint", m.get("constraint")), "horizon_s": s.get("horizon_s"),
+        "params_json": canonical_json(s),
+    }
+
+
+def _plain(v):
+    return v.item() if hasattr(v, "item") and not isinstance(v, (str, bytes)) else v  # numpy scalars
+
+
+class _Recorder:
+    def __init__(self, store: SweepStore, bar):
+        self.store, self.bar, self.ran, self.errors = store, bar, 0, 0
+
+    def __call__(self, case: Case, rec: dict) -> None:
+        rec = dict(rec)
+        th = rec.pop("timehistory", None)
+        row = base_row(case)
+        row.update({k: _plain(v) for k, v in rec.items() if k not in ("case_id", "method", "params_json")})
+        if not row.get("status"):
+            row.update(status="error", error="case_fn returned no status")
+        try:
+            new = self.store.record(row, th if isinstance(th, pd.DataFrame) else None)
+        except (ValueError, TypeError, OSError) as e:  # bad record from case_fn: keep the case, as an error
+            row = dict(base_row(case), status="error", reason="bad record", error=_one_line(e),
+                       compute_s=row.get("compute_s"))
+            new = self.store.record(row)
+        if new:
+            self.ran += 1
+            self.errors += row["status"] == "error"
+            self.bar.update(1)
+            if self.errors:
+                self.bar.set_postfix(errors=self.errors, refresh=False)
+
+
+def _run_inprocess(pending, case_fn, record) -> None:
+    for case in pending:
+        record(case, execute_case(case_fn, case))
+
+
+def _run_pool(pending, case_fn, record, workers: int) -> None:
+    # forkserver: workers are not forked from a parent that may hold threads (tqdm, Dask)
+    ctx = multiprocessing.get_context("forkserver" if os.name == "posix" else "spawn")
+    todo = iter(pending)
+    running: dict = {}
+    ex = ProcessPoolExecutor(workers, mp_context=ctx)
+    try:
+        while True:
+            # bounded window: memory stays flat for big sweeps and Ctrl-C has little to cancel
+            while len(running) < 2 * workers and (case := next(todo, None)) is not None:
+                running[ex.submit(execute_case, case_fn, case)] = case
+            if not running:
+                break
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for f in done:
+                case = running.pop(f)
+                try:
+                    rec = f.result()
+                except BrokenProcessPool:
+                    raise SweepError("a worker process died (out of memory or crash in the case); "
+                                     "finished cases are kept, run again to resume") from None
+                except Exception as e:  # e.g. the result could not be pickled
+                    rec = {"status": "error", "reason": "worker", "error": _one_line(e)}
+                record(case, rec)
+    except KeyboardInterrupt:
+        for f in running:
+            f.cancel()  # stop submitting; cases already running finish (or die with SIGINT)
+        for f in [f for f in running if not f.cancelled()]:
+            try:
+                record(running[f], f.result())
+            except BaseException:
+                pass  # interrupted in the worker: not finished, it reruns on resume
+        raise
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
+
+
+def connect(scheduler, timeout_s: float = 5.0):
+    """A dask.distributed Client for an address (or the Client given); one-line error if unreachable."""
+    from distributed import Client
+
+    if isinstance(scheduler, Client):
+        return scheduler, False
+    try:
+        return Client(scheduler, timeout=f"{timeout_s}s", set_as_default=False), True
+    except Exception as e:
+        raise SchedulerError(f"{scheduler}: cannot reach the Dask scheduler: {_one_line(e)}") from None
+
+
+def _run_dask(pending, case_fn, record, client) -> None:
+    from distributed import as_completed
+
+    futures = client.map(functools.partial(execute_case, case_fn), pending, pure=False)
+    case_of = {f.key: c for f, c in zip(futures, pending)}
+    try:
+        for f in as_completed(futures):
+            try:
+                rec = f.result()
+            except Exception as e:  # e.g. KilledWorker: the case took its workers down
+                rec = {"status": "error", "reason": "worker", "error": _one_line(e)}
+            record(case_of[f.key], rec)
+    except KeyboardInterrupt:
+        client.cancel(futures)
+        raise
+
+
+def run_sweep(sweep: Sweep, out_dir, case_fn, workers: int | None = None, scheduler=None,
+              progress: bool = True) -> SweepReport:
+    """Run the cases of `sweep` missing from out_dir. scheduler: 'tcp://host:port' or a Client."""
+    t0 = time.perf_counter()
+    client, own_client = connect(scheduler) if scheduler is not None else (None, False)
+    try:
+        store = SweepStore(out_dir, sweep)
+    except BaseException:
+        if own_client:
+            client.close()
+        raise
+    workers = workers or os.cpu_count() or 1
+    interrupted = False
+    try:
+        done = store.done_ids()
+        pending = [c for c in sweep.cases if c.case_id not in done]
+        if done:
+            store.write_results()  # resume: the snapshot reflects what is there before we go on
+        with tqdm(total=len(sweep.cases), initial=len(sweep.cases) - len(pending), unit="case",
+                  desc="sweep", disable=not progress, smoothing=0.1) as bar:
+            record = _Recorder(store, bar)
+            try:
+                if not pending:
+                    pass
+                elif client is not None:
+                    _run_dask(pending, case_fn, record, client)
+                elif workers == 1:
+                    _run_inprocess(pending, case_fn, record)
+                else:
+                    _run_pool(pending, case_fn, record, min(workers, len(pending)))
+            except KeyboardInterrupt:
+                interrupted = True
+                bar.write("interrupted: finished cases are stored; run again to resume")
+        results = store.write_results()
+    finally:
+        store.close()
+        if own_client:
+            client.close()
+    return SweepReport(sweep.sweep_id, Path(out_dir), len(sweep.cases), len(sweep.cases) - len(pending),
+                       record.ran, record.errors, interrupted, time.perf_counter() - t0, results)

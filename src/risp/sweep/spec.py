@@ -1,0 +1,225 @@
+"""Sweep files: schema, grid expansion, stable case ids.
+
+The manoeuvre-spec schema lives in risp.manoeuvres; to keep this layer independent of it,
+each expanded spec dict is checked by a `validate` callable passed in (identity by default).
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
+
+from risp.errors import SpecError
+
+Validate = Callable[[dict], dict]
+
+
+def _identity(spec: dict) -> dict:
+    return spec
+
+
+class GridRange(BaseModel):
+    """Inclusive numeric range: {start: 10, stop: 60, step: 10} -> 10, 20, ..., 60."""
+
+    model_config = ConfigDict(extra="forbid")
+    start: float
+    stop: float
+    step: float
+
+    def values(self) -> list[float]:
+        if self.step == 0 or not all(map(math.isfinite, (self.start, self.stop, self.step))):
+            raise ValueError("step must be finite and non-zero")
+        n = math.floor((self.stop - self.start) / self.step + 1e-9) + 1
+        if n < 1:
+            raise ValueError("empty range (stop is not reachable from start with this step)")
+        # start + i*step (no accumulation) rounded to 12 digits: 0.1*3 -> 0.3, so ids are stable
+        return [float(f"{self.start + i * self.step:.12g}") for i in range(n)]
+
+
+class SweepSpec(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    base: dict[str, Any] | None = None
+    base_spec: str | None = None
+    method: Literal["inverse", "prism"] = "inverse"
+    aircraft: list[str] | None = None
+    grid: dict[str, list[Any]] = {}
+    cases: list[dict[str, Any]] = []
+
+    @field_validator("grid", mode="before")
+    @classmethod
+    def _expand_ranges(cls, grid):
+        if grid is None:
+            return {}
+        if not isinstance(grid, dict):
+            raise ValueError("must be a mapping of dotted path -> values")
+        out = {}
+        for key, val in grid.items():
+            if isinstance(val, dict):
+                try:
+                    val = GridRange.model_validate(val).values()
+                except ValidationError as e:
+                    err = e.errors()[0]
+                    raise ValueError(f"{key}: {'.'.join(map(str, err['loc']))}: {err['msg']}") from None
+            elif not isinstance(val, list):
+                val = [val]  # a scalar pins the value for every case
+            if not val:
+                raise ValueError(f"{key}: empty value list")
+            out[str(key)] = val
+        return out
+
+    @field_validator("aircraft")
+    @classmethod
+    def _nonempty_aircraft(cls, v):
+        if v is not None and not v:
+            raise ValueError("empty aircraft list")
+        return v
+
+
+@dataclass(frozen=True)
+class Case:
+    case_id: str
+    params: dict  # the overrides applied to the base (dotted path -> value)
+    spec_dict: dict  # the full manoeuvre spec of this case
+    method: str = "inverse"
+
+
+@dataclass(frozen=True)
+class Sweep:
+    spec: SweepSpec
+    source: str  # file name (for messages) or "<dict>"
+    base: dict  # resolved base spec (base_spec file read in)
+    cases: tuple[Case, ...] = field(repr=False)
+    sweep_id: str = ""
+
+    def definition(self) -> dict:
+        """What sweep.json records: enough to re-expand the sweep without the original files."""
+        return {
+            "sweep_id": self.sweep_id,
+            "source": self.source,
+            "method": self.spec.method,
+            "base": self.base,
+            "aircraft": self.spec.aircraft,
+            "grid": self.spec.grid,
+            "cases": self.spec.cases,
+            "n_cases": len(self.cases),
+        }
+
+
+def _canon(obj):
+    """Integral floats -> int so 40 and 40.0 hash the same; dict order never matters."""
+    if isinstance(obj, float) and obj.is_integer():
+        return int(obj)
+    if isinstance(obj, dict):
+        return {str(k): _canon(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_canon(v) for v in obj]
+    return obj
+
+
+def canonical_json(obj) -> str:
+    return json.dumps(_canon(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def case_id(method: str, spec_dict: dict) -> str:
+    return hashlib.sha1(canonical_json({"method": method, "spec": spec_dict}).encode()).hexdigest()
+
+
+def set_dotted(d: dict, path: str, value) -> None:
+    keys = path.split(".")
+    for k in keys[:-1]:
+        nxt = d.get(k)
+        if not isinstance(nxt, dict):
+            nxt = d[k] = {}
+        d = nxt
+    d[keys[-1]] = copy.deepcopy(value)
+
+
+def _overrides(spec: SweepSpec) -> list[dict]:
+    """Aircraft x grid product, then explicit cases (each also crossed with the aircraft list)."""
+    keys = list(spec.grid)
+    grid = [dict(zip(keys, combo)) for combo in itertools.product(*spec.grid.values())] if keys else []
+    rows = grid + [dict(c) for c in spec.cases]
+    if spec.aircraft:
+        rows = [{"aircraft": a, **r} for a in spec.aircraft for r in rows]
+    return rows
+
+
+def expand(spec: SweepSpec, base: dict, validate: Validate | None = None, source: str = "<dict>") -> list[Case]:
+    validate = validate or _identity
+    cases, seen = [], set()
+    for i, params in enumerate(_overrides(spec)):
+        d = copy.deepcopy(base)
+        for path, value in params.items():
+            set_dotted(d, path, value)
+        try:
+            d = validate(d)
+        except SpecError:
+            raise
+        except (ValueError, TypeError, KeyError) as e:
+            msg = " ".join(str(e).split())  # one line
+            raise SpecError(f"{source}: case {i} {canonical_json(params)}: {msg}") from None
+        cid = case_id(spec.method, d)
+        if cid not in seen:  # grid and cases may overlap: run each case once
+            seen.add(cid)
+            cases.append(Case(cid, params, d, spec.method))
+    return cases
+
+
+def sweep_fingerprint(cases) -> str:
+    """Identity of a sweep = the set of cases it runs (so formatting/order of the file don't matter)."""
+    return hashlib.sha1("\n".join(sorted(c.case_id for c in cases)).encode()).hexdigest()
+
+
+def _spec_error(source: str, e: ValidationError) -> SpecError:
+    err = e.errors()[0]
+    loc = ".".join(str(p) for p in err["loc"]) or "sweep"
+    msg = err["msg"].removeprefix("Value error, ")
+    return SpecError(" ".join(f"{source}: {loc}: {msg}".split()))
+
+
+def _read_yaml(path: Path, source: str) -> Any:
+    try:
+        return yaml.safe_load(path.read_text())
+    except OSError as e:
+        raise SpecError(f"{source}: cannot read: {e.strerror or e}") from None
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark else "yaml"
+        raise SpecError(f"{source}: {where}: invalid YAML") from None
+
+
+def sweep_from_dict(data: Any, source: str = "<dict>", base_dir: str | Path = ".",
+                    validate: Validate | None = None) -> Sweep:
+    if not isinstance(data, dict):
+        raise SpecError(f"{source}: sweep: must be a mapping")
+    try:
+        spec = SweepSpec.model_validate(data)
+    except ValidationError as e:
+        raise _spec_error(source, e) from None
+    if (spec.base is None) == (spec.base_spec is None):
+        raise SpecError(f"{source}: base: give exactly one of base or base_spec")
+    if spec.base is not None:
+        base = spec.base
+    else:
+        p = Path(base_dir) / spec.base_spec
+        base = _read_yaml(p, f"{source}: base_spec")
+        if not isinstance(base, dict):
+            raise SpecError(f"{source}: base_spec: {spec.base_spec} is not a mapping")
+    if not spec.grid and not spec.cases:
+        raise SpecError(f"{source}: grid: no cases (grid and cases are both empty)")
+    cases = expand(spec, base, validate, source)
+    return Sweep(spec, source, base, tuple(cases), sweep_fingerprint(cases))
+
+
+def load_sweep(path: str | Path, validate: Validate | None = None) -> Sweep:
+    path = Path(path)
+    return sweep_from_dict(_read_yaml(path, str(path)), str(path), path.parent, validate)

@@ -1,0 +1,132 @@
+"""Output folder of a sweep.
+
+DIR/sweep.json          definition + sweep_id (guards against mixing two sweeps in one folder)
+DIR/knowledge.sqlite    table `cases` (risp.io.kb_schema); source of truth, one commit per case
+DIR/results.parquet     snapshot of the table, refreshed at the end of a run / on resume
+DIR/timehistories/<case_id>.parquet   one file per case (see docs/sweeps.md for why)
+
+Only the parent process writes here, so SQLite sees a single writer.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+
+from risp.errors import SpecError
+from risp.io import kb_schema
+
+SWEEP_JSON = "sweep.json"
+KB = "knowledge.sqlite"
+RESULTS = "results.parquet"
+TH_DIR = "timehistories"
+
+_DTYPES = {"REAL": "float64", "INTEGER": "Int64", "TEXT": "string"}
+_COL_TYPES = {n: t.split()[0] for n, t in kb_schema.COLUMNS}
+
+
+def _atomic_write(path: Path, write) -> None:
+    """write(tmp_path) then os.replace: readers and a later resume never see half a file."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+class SweepStore:
+    def __init__(self, out_dir: str | Path, sweep):
+        self.dir = Path(out_dir)
+        self.sweep_id = sweep.sweep_id
+        fresh = self._check_meta(sweep)
+        self.con = sqlite3.connect(self.dir / KB)
+        # WAL: readers (PRISM, results export) never block the writer. synchronous=NORMAL is
+        # still durable against a killed process (lost only on OS crash/power loss).
+        self.con.execute("PRAGMA journal_mode=WAL")
+        self.con.execute("PRAGMA synchronous=NORMAL")
+        with self.con:
+            self.con.execute(kb_schema.DDL)
+            self.con.execute(kb_schema.INDEX_DDL)
+        other = self.con.execute(
+            "SELECT sweep_id FROM cases WHERE sweep_id IS NOT ? LIMIT 1", (self.sweep_id,)).fetchone()
+        if other:
+            self.close()
+            raise SpecError(f"{self.dir}: {KB}: holds cases of another sweep ({other[0]}); use a new folder")
+        if fresh:  # written only once the folder is known not to hold another sweep
+            text = json.dumps(sweep.definition(), indent=2, sort_keys=True, default=str)
+            _atomic_write(self.dir / SWEEP_JSON, lambda tmp: Path(tmp).write_text(text))
+        (self.dir / TH_DIR).mkdir(exist_ok=True)
+
+    def _check_meta(self, sweep) -> bool:
+        """Raise if the folder holds another sweep; True if sweep.json is still to be written."""
+        meta = self.dir / SWEEP_JSON
+        if meta.exists():
+            try:
+                old = json.loads(meta.read_text()).get("sweep_id")
+            except (OSError, ValueError, AttributeError):
+                raise SpecError(f"{meta}: sweep_id: unreadable; use a new folder") from None
+            if old != sweep.sweep_id:
+                raise SpecError(f"{meta}: sweep_id: folder holds a different sweep ({old}, "
+                                f"this one is {sweep.sweep_id}); use a new folder")
+            return False
+        self.dir.mkdir(parents=True, exist_ok=True)
+        return True
+
+    def done_ids(self) -> set[str]:
+        return {r[0] for r in self.con.execute("SELECT case_id FROM cases")}
+
+    def record(self, row: dict, timehistory: pd.DataFrame | None = None) -> bool:
+        """Store one finished case; False if it was already recorded (never recorded twice)."""
+        unknown = set(row) - set(kb_schema.COLUMN_NAMES)
+        if unknown:
+            raise ValueError(f"unknown knowledge-base columns: {sorted(unknown)}")
+        row = dict(row, sweep_id=self.sweep_id)
+        if timehistory is not None:
+            # file first, row second: a kill in between leaves an orphan file that the rerun replaces
+            rel = f"{TH_DIR}/{row['case_id']}.parquet"
+            _atomic_write(self.dir / rel, lambda tmp: timehistory.to_parquet(tmp, index=False))
+            row["timehistory"] = rel
+        cols = list(row)
+        sql = f"INSERT INTO cases ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))})"
+        try:
+            with self.con:  # one commit per case: a kill loses nothing finished
+                self.con.execute(sql, [row[c] for c in cols])
+        except sqlite3.IntegrityError:
+            return False
+        return True
+
+    def table(self) -> pd.DataFrame:
+        df = pd.read_sql_query(f"SELECT {', '.join(kb_schema.COLUMN_NAMES)} FROM cases ORDER BY case_id", self.con)
+        # fixed dtypes from the schema, so an all-NULL column does not change the Parquet schema
+        return df.astype({c: _DTYPES[_COL_TYPES[c]] for c in df.columns})
+
+    def write_results(self) -> Path:
+        path = self.dir / RESULTS
+        df = self.table()
+        _atomic_write(path, lambda tmp: df.to_parquet(tmp, index=False))
+        return path
+
+    def close(self) -> None:
+        self.con.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def read_results(out_dir: str | Path) -> pd.DataFrame:
+    return pd.read_parquet(Path(out_dir) / RESULTS)
+
+
+def read_timehistory(out_dir: str | Path, case_id: str) -> pd.DataFrame:
+    return pd.read_parquet(Path(out_dir) / TH_DIR / f"{case_id}.parquet")
