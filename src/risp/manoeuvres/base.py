@@ -1,0 +1,125 @@
+"""Manoeuvre contract (docs/architecture.md) and the sampled desired trajectory.
+
+Earth axes are north-east-down: xe forward, ye right, ze DOWN (climb = ze decreasing).
+Every manoeuvre starts at the origin, heading 0, moving along +xe at initial_speed_mps.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+from .profiles import Constant, Func, Profile
+
+CONSTRAINTS = ("heading", "sideslip")
+
+
+@dataclass
+class DesiredTrajectory:
+    """A manoeuvre sampled on t = 0, dt, ..., duration (SI units, radians)."""
+
+    t: np.ndarray  # (N,)
+    pos: np.ndarray  # (N, 3) earth axes, m
+    vel: np.ndarray  # (N, 3) m/s
+    acc: np.ndarray  # (N, 3) m/s^2
+    jerk: np.ndarray  # (N, 3) m/s^3
+    psi: np.ndarray  # (N,) heading, rad (prescribed when constraint == "heading")
+    psi_dot: np.ndarray  # (N,) rad/s
+    beta: np.ndarray  # (N,) sideslip, rad (prescribed when constraint == "sideslip")
+    speed: np.ndarray  # (N,) flight speed, m/s
+    constraint: str
+
+
+def sample_times(duration, dt):
+    """0, dt, 2dt, ... up to duration inclusive; the last point is duration itself."""
+    if not dt > 0:
+        raise ValueError(f"time step must be > 0, got {dt}")
+    n = int(np.floor(duration / dt + 1e-9))
+    t = np.arange(n + 1) * dt
+    if duration - t[-1] > 1e-9 * max(1.0, duration):
+        t = np.append(t, duration)
+    else:
+        t[-1] = duration
+    return t
+
+
+def track_angle(vel, acc, jerk):
+    """[chi, chi_dot, chi_ddot, 0] of the horizontal velocity: the natural heading under zero sideslip."""
+    vx, vy = vel[:, 0], vel[:, 1]
+    ax, ay = acc[:, 0], acc[:, 1]
+    jx, jy = jerk[:, 0], jerk[:, 1]
+    h2 = vx**2 + vy**2
+    safe = np.where(h2 > 1e-12, h2, 1.0)
+    num = vx * ay - vy * ax
+    chi_dot = np.where(h2 > 1e-12, num / safe, 0.0)
+    dnum = vx * jy - vy * jx
+    dh2 = 2.0 * (vx * ax + vy * ay)
+    chi_ddot = np.where(h2 > 1e-12, (dnum * h2 - num * dh2) / safe**2, 0.0)
+    chi = np.where(h2 > 1e-12, np.arctan2(vy, vx), 0.0)
+    return [chi, chi_dot, chi_ddot, np.zeros_like(chi)]
+
+
+class Manoeuvre(ABC):
+    """Desired earth-axis trajectory with speed and heading/sideslip profiles.
+
+    Subclasses implement `kinematics` and set `duration_s`, `constraint`,
+    `initial_speed_mps`, `speed_profile` and (optionally) `heading_profile` /
+    `sideslip_profile`. `replan_style` tells risp.manoeuvres.replan how to re-plan it.
+    """
+
+    duration_s: float
+    constraint: str
+    initial_speed_mps: float
+    speed_profile: Profile
+    heading_profile: Profile | None = None  # None: the track angle (zero-sideslip heading)
+    sideslip_profile: Profile = Constant(0.0)
+    replan_style = "point-to-point"
+
+    @abstractmethod
+    def kinematics(self, t):
+        """(pos, vel, acc, jerk), each (len(t), 3), earth axes NED."""
+
+    def axis_profile(self, i):
+        """Earth-axis coordinate i (0 x, 1 y, 2 z) as a Profile (used by re-planning)."""
+
+        def fn(t):
+            return [d[:, i] for d in self.kinematics(t)]
+
+        return Func(fn, breaks=(0.0, self.duration_s))
+
+    def _heading(self):
+        if self.heading_profile is not None:
+            return self.heading_profile
+        return Func(lambda t: track_angle(*self.kinematics(t)[1:]), breaks=(0.0, self.duration_s))
+
+    def heading(self, t):
+        """(psi, psi_dot) in rad, rad/s."""
+        d = self._heading().derivs(np.atleast_1d(np.asarray(t, dtype=float)))
+        return d[0], d[1]
+
+    def sideslip(self, t):
+        return self.sideslip_profile(np.atleast_1d(np.asarray(t, dtype=float)))
+
+    def speed(self, t):
+        return self.speed_profile(np.atleast_1d(np.asarray(t, dtype=float)))
+
+    def end_state(self):
+        """(pos, vel, acc) at duration_s, each (3,)."""
+        pos, vel, acc, _ = self.kinematics(np.array([self.duration_s]))
+        return pos[0], vel[0], acc[0]
+
+    def sample(self, dt):
+        t = sample_times(self.duration_s, dt)
+        pos, vel, acc, jerk = self.kinematics(t)
+        psi, psi_dot = self.heading(t)
+        return DesiredTrajectory(
+            t=t, pos=pos, vel=vel, acc=acc, jerk=jerk, psi=psi, psi_dot=psi_dot,
+            beta=self.sideslip(t), speed=self.speed(t), constraint=self.constraint,
+        )
+
+
+def check_constraint(constraint):
+    if constraint not in CONSTRAINTS:
+        raise ValueError(f"constraint must be one of {CONSTRAINTS}, got {constraint!r}")
+    return constraint

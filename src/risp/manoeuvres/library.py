@@ -1,0 +1,131 @@
+"""The manoeuvre library: straight-track manoeuvres built on FlightPath (eq. 9 for xe).
+
+Every polynomial is solved from its boundary conditions (risp.manoeuvres.polynomials).
+Defaults for the constraint follow the paper: heading held for longitudinal
+manoeuvres, zero sideslip for lateral ones (the nose follows the track).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .path import FlightPath
+from .polynomials import boundary_polynomial, solve_polynomial
+from .profiles import Constant, Poly, Profile, Sines
+
+ZERO = Constant(0.0)
+
+
+def _speed(speed_mps, speed_profile):
+    if speed_profile is not None:
+        return speed_profile
+    if not speed_mps > 0:
+        raise ValueError(f"flight speed must be > 0, got {speed_mps}")
+    return Constant(speed_mps)
+
+
+def hop_polynomial(duration_s, peak):
+    """0 -> peak at duration/2 (zero rate) -> 0, zero rate and 2nd derivative at both ends.
+
+    Eight conditions, so a 7th-order solve; by symmetry it is 64*peak*s^3(1-s)^3, a single
+    smooth polynomial (no joint). Used for the hurdle-hop height and the speed bump.
+    """
+    t, h = float(duration_s), float(peak)
+    return solve_polynomial([(0, 0, 0), (0, 1, 0), (0, 2, 0), (t / 2, 0, h), (t / 2, 1, 0),
+                             (t, 0, 0), (t, 1, 0), (t, 2, 0)])
+
+
+class LevelFlight(FlightPath):
+    """Steady straight flight, optionally climbing at flight-path angle climb_rad."""
+
+    def __init__(self, speed_mps, duration_s, climb_rad=0.0, constraint="heading"):
+        self.climb_rad = float(climb_rad)
+        z = Poly([-speed_mps * np.sin(climb_rad), 0.0])  # ze decreases when climbing
+        super().__init__(duration_s, ZERO, z, _speed(speed_mps, None), constraint=constraint)
+
+
+class PopUp(FlightPath):
+    """Paper eqs 7-10: ze quintic 0 -> -h over tm, zero rate and acceleration at both ends."""
+
+    def __init__(self, speed_mps, height_m, duration_s, constraint="heading",
+                 speed_profile: Profile | None = None):
+        self.height_m = float(height_m)
+        z = Poly(boundary_polynomial(duration_s, (0, 0, 0), (-height_m, 0, 0)), 0.0, duration_s)
+        super().__init__(duration_s, ZERO, z, _speed(speed_mps, speed_profile), constraint=constraint)
+
+
+class HurdleHop(FlightPath):
+    """Up to height_m at mid-time and back down by duration_s (see hop_polynomial).
+
+    Re-planning (replan_style "hurdle"): before the peak, a 7th-order tail passes the
+    (possibly new) peak at the original peak time and still lands at tm; after it, a
+    quintic to ground level.
+    """
+
+    replan_style = "hurdle"
+
+    def __init__(self, speed_mps, height_m, duration_s, constraint="heading"):
+        self.height_m = float(height_m)
+        self.peak_time_s = 0.5 * float(duration_s)
+        z = Poly(hop_polynomial(duration_s, -height_m), 0.0, duration_s)
+        super().__init__(duration_s, ZERO, z, _speed(speed_mps, None), constraint=constraint,
+                         replan_style="hurdle")
+
+
+class LateralRealignment(FlightPath):
+    """Paper Figs 6-7: ye 7th order 0 -> offset with zero rate/acc/jerk at both ends.
+
+    Duration defaults to distance_m / speed (e.g. 255 m at 100 kt: 4.96 s). xe follows
+    eq. 9 with ydot, so the xe actually covered is a few metres short of distance_m.
+    """
+
+    def __init__(self, speed_mps, offset_m, distance_m=None, duration_s=None, constraint="sideslip"):
+        if duration_s is None:
+            if distance_m is None:
+                raise ValueError("lateral realignment needs distance_m or duration_s")
+            duration_s = float(distance_m) / float(speed_mps)
+        self.offset_m = float(offset_m)
+        self.distance_m = None if distance_m is None else float(distance_m)
+        y = Poly(boundary_polynomial(duration_s, (0, 0, 0, 0), (offset_m, 0, 0, 0)), 0.0, duration_s)
+        super().__init__(duration_s, y, ZERO, _speed(speed_mps, None), constraint=constraint)
+
+
+class AccelerationDeceleration(FlightPath):
+    """Level straight flight: speed V0 -> V0 + dV at mid-time -> V0 (hop_polynomial shape)."""
+
+    def __init__(self, speed_mps, speed_change_mps, duration_s, constraint="heading"):
+        self.speed_change_mps = float(speed_change_mps)
+        c = hop_polynomial(duration_s, speed_change_mps)
+        c[-1] += speed_mps
+        v = Poly(c, 0.0, duration_s)
+        if np.min(v(np.linspace(0, duration_s, 401))) <= 0:
+            raise ValueError("speed change makes the flight speed non-positive")
+        _speed(speed_mps, None)
+        super().__init__(duration_s, ZERO, ZERO, v, constraint=constraint)
+
+
+class BobUp(FlightPath):
+    """Vertical climb from hover: ze quintic 0 -> -h, no horizontal motion, V = |zdot|."""
+
+    def __init__(self, height_m, duration_s, constraint="heading"):
+        self.height_m = float(height_m)
+        z = Poly(boundary_polynomial(duration_s, (0, 0, 0), (-height_m, 0, 0)), 0.0, duration_s)
+        super().__init__(duration_s, ZERO, z, None, constraint=constraint, x=ZERO)
+
+
+class Slalom(FlightPath):
+    """Lateral weave ye = A sin(2 pi n s) sin^2(pi s), s = t/tm, scaled to peak |ye| = amplitude.
+
+    The sin^2 window makes ye, ydot and yddot vanish at both ends (trimmed start and end).
+    Expanded into a sum of sines so every derivative is analytic. Re-planned by adding a
+    correction to the weave (replan_style "residual").
+    """
+
+    def __init__(self, speed_mps, amplitude_m, duration_s, cycles=1, constraint="sideslip"):
+        self.amplitude_m, self.cycles = float(amplitude_m), int(cycles)
+        w, wn = 2 * np.pi / duration_s, 2 * np.pi * cycles / duration_s
+        # sin(wn t)(1 - cos(w t))/2 = sin(wn t)/2 - [sin((wn+w)t) + sin((wn-w)t)]/4
+        amps, omegas = np.array([0.5, -0.25, -0.25]), np.array([wn, wn + w, wn - w])
+        peak = np.max(np.abs(Sines(amps, omegas, 0, duration_s)(np.linspace(0, duration_s, 20001))))
+        y = Sines(amps * amplitude_m / peak, omegas, 0.0, duration_s)
+        super().__init__(duration_s, y, ZERO, _speed(speed_mps, None), constraint=constraint,
+                         replan_style="residual")

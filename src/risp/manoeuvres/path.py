@@ -1,0 +1,129 @@
+"""Generic manoeuvre from ye(t), ze(t) and flight speed V(t) (paper eqs 9-10).
+
+xe is not prescribed: xdot = sqrt(V^2 - ydot^2 - zdot^2) so that |vel| == V exactly, and
+xe is its integral (Gauss-Legendre on a grid through every profile breakpoint, so the
+quadrature is near machine precision). xddot and the jerk are the analytic derivatives
+of that xdot, so pos/vel/acc/jerk are mutually consistent.
+
+Hover mode (an explicit x profile, e.g. the bob-up): all three axes are prescribed and
+the flight speed is |vel|.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Manoeuvre, check_constraint
+from .profiles import Constant, Func, Profile
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
+
+
+class CumulativeIntegral:
+    """F(t) = integral of f from lo to t: exact-ish cumulative Gauss-Legendre.
+
+    Grid nodes include every breakpoint, so each panel integrates a smooth (polynomial-
+    like) function; a query adds one more panel from the nearest node below. Outside
+    [lo, hi] the integrands used here are constant, so the extra panel stays exact.
+    """
+
+    def __init__(self, f, lo, hi, breaks=(), panels=80):
+        self.f = f
+        inner = [b for b in breaks if lo < b < hi]
+        self.grid = np.unique(np.concatenate([np.linspace(lo, hi, panels + 1), inner]))
+        self.cum = np.concatenate([[0.0], np.cumsum(self._panel(self.grid[:-1], self.grid[1:]))])
+
+    def _panel(self, a, b):
+        half, mid = 0.5 * (b - a), 0.5 * (b + a)
+        nodes = mid[..., None] + half[..., None] * _GL_X
+        vals = np.asarray(self.f(nodes.ravel()), dtype=float).reshape(nodes.shape)
+        return half * (vals @ _GL_W)
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        k = np.clip(np.searchsorted(self.grid, t, side="right") - 1, 0, len(self.grid) - 1)
+        return self.cum[k] + self._panel(self.grid[k], t)
+
+
+def speed_of(vel, acc, jerk):
+    """[|v|, d|v|/dt, d2|v|/dt2, 0] (hover-mode flight speed)."""
+    v = np.linalg.norm(vel, axis=1)
+    ok = v > 1e-9
+    vs = np.where(ok, v, 1.0)
+    vd = np.where(ok, np.sum(vel * acc, axis=1) / vs, 0.0)
+    vdd = np.where(ok, (np.sum(acc * acc, axis=1) + np.sum(vel * jerk, axis=1) - vd**2) / vs, 0.0)
+    return [v, vd, vdd, np.zeros_like(v)]
+
+
+class FlightPath(Manoeuvre):
+    """y, z and V profiles on [t0, duration]; xe integrated from x0 at t0.
+
+    `t0`/`x0` are 0 for a fresh manoeuvre and the decision point for a re-planned tail.
+    """
+
+    def __init__(self, duration_s, y, z, speed, *, constraint="heading", heading=None,
+                 sideslip=None, t0=0.0, x0=0.0, x=None, replan_style="point-to-point"):
+        self.duration_s = float(duration_s)
+        self.constraint = check_constraint(constraint)
+        self.y_profile: Profile = y
+        self.z_profile: Profile = z
+        self.x_profile: Profile | None = x
+        self.t0, self.x0 = float(t0), float(x0)
+        self.heading_profile = Constant(0.0) if heading is None and constraint == "heading" else heading
+        self.sideslip_profile = sideslip if sideslip is not None else Constant(0.0)
+        self.replan_style = replan_style
+        if x is not None:
+            self.speed_profile = Func(lambda t: speed_of(*self.kinematics(t)[1:]),
+                                      breaks=(self.t0, self.duration_s))
+        else:
+            self.speed_profile = speed
+            self._build_grid()
+        self.initial_speed_mps = float(self.speed_profile(np.array([self.t0]))[0])
+
+    # -- xe from eq. 9 -------------------------------------------------------------
+    def _xdot2(self, t):
+        v = self.speed_profile(t)
+        return v**2 - self.y_profile.derivs(t)[1] ** 2 - self.z_profile.derivs(t)[1] ** 2
+
+    def _xdot(self, t):
+        return np.sqrt(np.maximum(self._xdot2(t), 0.0))
+
+    def _build_grid(self):
+        lo, hi = self.t0, self.duration_s
+        if not hi > lo:
+            raise ValueError(f"manoeuvre ends ({hi}) before it starts ({lo})")
+        breaks = set(self.y_profile.breaks) | set(self.z_profile.breaks) | set(self.speed_profile.breaks)
+        dense = np.linspace(lo, hi, 2001)
+        if np.min(self._xdot2(dense)) <= 0.0:
+            raise ValueError("lateral/vertical rate reaches the flight speed: no forward "
+                             "velocity left (eq. 9); use a lower height/offset or a longer duration")
+        self._xint = CumulativeIntegral(self._xdot, lo, hi, breaks)
+
+    def _x(self, t):
+        return self.x0 + self._xint(t)
+
+    # -- contract --------------------------------------------------------------------
+    def axis_profile(self, i):
+        if i == 1:
+            return self.y_profile
+        if i == 2:
+            return self.z_profile
+        if self.x_profile is not None:
+            return self.x_profile
+        return super().axis_profile(0)
+
+    def kinematics(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        y = self.y_profile.derivs(t)
+        z = self.z_profile.derivs(t)
+        if self.x_profile is not None:
+            x = self.x_profile.derivs(t)
+        else:
+            v = self.speed_profile.derivs(t)
+            xd = self._xdot(t)
+            # xd^2 = V^2 - yd^2 - zd^2, differentiated twice
+            n = v[0] * v[1] - y[1] * y[2] - z[1] * z[2]
+            nd = v[1] ** 2 + v[0] * v[2] - y[2] ** 2 - y[1] * y[3] - z[2] ** 2 - z[1] * z[3]
+            xdd = n / xd
+            x = [self._x(t), xd, xdd, (nd - xdd**2) / xd]
+        stack = [np.column_stack([x[k], y[k], z[k]]) for k in range(4)]
+        return tuple(stack)

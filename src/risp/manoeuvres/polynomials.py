@@ -1,0 +1,71 @@
+"""Polynomials fixed by boundary conditions, solved as linear systems.
+
+The coefficients are never copied from printed formulas (the paper's eq. 13 has a
+misprint: its tau^2 term must be zddot_dp/2). Every polynomial here comes from
+`solve_polynomial`, which imposes value/derivative conditions at chosen times.
+
+Coefficients follow numpy's convention (highest power first, `np.polyval`), in the
+local time tau = t - t0 of the segment.
+"""
+from __future__ import annotations
+
+from math import factorial
+
+import numpy as np
+
+
+def solve_polynomial(conditions, degree=None):
+    """Polynomial p(tau) meeting `conditions`: iterable of (tau, k, value), meaning p^(k)(tau) = value.
+
+    The degree defaults to len(conditions) - 1 (unique interpolant). The system is solved in
+    tau / T (T = largest |tau|) so that it stays well conditioned for any time scale.
+    """
+    conditions = list(conditions)
+    n = len(conditions) if degree is None else degree + 1
+    if n != len(conditions):
+        raise ValueError("need exactly degree + 1 conditions")
+    scale = max([abs(float(c[0])) for c in conditions] + [1e-300])
+    a = np.zeros((n, n))
+    b = np.zeros(n)
+    for row, (tau, k, value) in enumerate(conditions):
+        s = float(tau) / scale
+        for j in range(k, n):  # d^k/ds^k s^j = j!/(j-k)! s^(j-k)
+            a[row, j] = factorial(j) / factorial(j - k) * s ** (j - k)
+        b[row] = float(value) * scale**k  # d/dtau = (1/scale) d/ds
+    c_s = np.linalg.solve(a, b)  # ascending powers of s
+    c_tau = c_s / scale ** np.arange(n)
+    return c_tau[::-1].copy()
+
+
+def boundary_polynomial(t_end, start, end):
+    """Coefficients (numpy order, in tau in [0, t_end]) meeting start/end derivative lists.
+
+    start = (p0, v0, a0[, j0]) imposed at tau = 0, end = (p1, v1, a1[, j1]) at tau = t_end.
+    3 + 3 conditions give a quintic, 4 + 4 a seventh-order polynomial; 2 + 2 a cubic.
+    """
+    if not t_end > 0:
+        raise ValueError(f"t_end must be > 0, got {t_end}")
+    conds = [(0.0, k, v) for k, v in enumerate(start)]
+    conds += [(float(t_end), k, v) for k, v in enumerate(end)]
+    return solve_polynomial(conds)
+
+
+def cubic_transition(t_end, v_start, v_end, rate_start=0.0):
+    """Eq. 14/15 cubic: v_start -> v_end over t_end with zero rate at the end.
+
+    With rate_start = 0 (the paper's case) it is -2*dv*s^3 + 3*dv*s^2 + v_start. A non-zero
+    rate_start keeps the rate continuous when re-planning an already changing profile.
+    """
+    return boundary_polynomial(t_end, (v_start, rate_start), (v_end, 0.0))
+
+
+def poly_derivatives(coeffs, tau, order=4):
+    """[p, p', ..., p^(order)] evaluated at tau (arrays of tau's shape)."""
+    tau = np.asarray(tau, dtype=float)
+    out = []
+    c = np.asarray(coeffs, dtype=float)
+    for _ in range(order + 1):
+        out.append(np.polyval(c, tau) if c.size else np.zeros_like(tau))
+        c = np.polyder(c) if c.size > 1 else np.zeros(1)
+    return out
+

@@ -1,0 +1,134 @@
+"""Scalar time profiles with analytic derivatives (value, rate, 2nd, 3rd).
+
+Manoeuvres are assembled from these. Outside its domain a profile continues at the
+constant rate of the nearest end (higher derivatives zero): every manoeuvre here starts
+and ends in trimmed flight, so this is the natural continuation for a solver or a
+prediction horizon that looks slightly past the end.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .polynomials import poly_derivatives
+
+NDERIV = 4  # value + 3 derivatives (jerk of a position)
+
+
+class Profile:
+    """f(t) with derivatives; subclasses implement `_inside` on [lo, hi]."""
+
+    lo = -np.inf
+    hi = np.inf
+
+    @property
+    def breaks(self):
+        """Times where some derivative may be discontinuous (integration grid nodes)."""
+        return tuple(b for b in (self.lo, self.hi) if np.isfinite(b))
+
+    def _inside(self, t):
+        raise NotImplementedError
+
+    def derivs(self, t):
+        t = np.asarray(t, dtype=float)
+        tc = np.clip(t, self.lo, self.hi)
+        d = [np.array(x, dtype=float) * np.ones_like(t) for x in self._inside(tc)]
+        outside = tc != t
+        if np.any(outside):
+            d[0] = d[0] + d[1] * (t - tc)
+            for k in range(2, NDERIV):
+                d[k] = np.where(outside, 0.0, d[k])
+        return d
+
+    def __call__(self, t):
+        return self.derivs(t)[0]
+
+
+class Constant(Profile):
+    def __init__(self, value):
+        self.value = float(value)
+
+    def _inside(self, t):
+        z = np.zeros_like(t)
+        return [z + self.value, z, z, z]
+
+
+class Poly(Profile):
+    """Polynomial in tau = t - t0 (numpy coefficient order) on [t0, t1]."""
+
+    def __init__(self, coeffs, t0=0.0, t1=np.inf):
+        self.coeffs = np.asarray(coeffs, dtype=float)
+        self.lo, self.hi = float(t0), float(t1)
+
+    def _inside(self, t):
+        return poly_derivatives(self.coeffs, t - self.lo, NDERIV - 1)
+
+
+class Sines(Profile):
+    """sum_k amp_k * sin(omega_k * (t - t0)) on [t0, t1] (smooth weaves)."""
+
+    def __init__(self, amps, omegas, t0, t1):
+        self.amps = np.asarray(amps, dtype=float)
+        self.omegas = np.asarray(omegas, dtype=float)
+        self.lo, self.hi = float(t0), float(t1)
+
+    def _inside(self, t):
+        ph = np.multiply.outer(t - self.lo, self.omegas)
+        a, w = self.amps, self.omegas
+        s, c = np.sin(ph), np.cos(ph)
+        return [s @ a, c @ (a * w), -(s @ (a * w**2)), -(c @ (a * w**3))]
+
+
+class Piecewise(Profile):
+    """Profile pieces[i] applies for starts[i] <= t < starts[i+1] (the first also before)."""
+
+    def __init__(self, starts, pieces):
+        self.starts = np.asarray(starts, dtype=float)
+        self.pieces = list(pieces)
+
+    @property
+    def breaks(self):
+        b = set(float(s) for s in self.starts[1:])
+        for p in self.pieces:
+            b.update(p.breaks)
+        return tuple(sorted(b))
+
+    def derivs(self, t):
+        t = np.asarray(t, dtype=float)
+        idx = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.pieces) - 1)
+        out = [np.zeros_like(t) for _ in range(NDERIV)]
+        for i, p in enumerate(self.pieces):
+            mask = idx == i
+            if np.any(mask):
+                d = p.derivs(t[mask])
+                for k in range(NDERIV):
+                    out[k][mask] = d[k]
+        return out
+
+
+class Sum(Profile):
+    """a(t) + b(t): a base profile plus a re-planning correction."""
+
+    def __init__(self, a, b):
+        self.a, self.b = a, b
+
+    @property
+    def breaks(self):
+        return tuple(sorted(set(self.a.breaks) | set(self.b.breaks)))
+
+    def derivs(self, t):
+        return [x + y for x, y in zip(self.a.derivs(t), self.b.derivs(t))]
+
+
+class Func(Profile):
+    """Wraps a callable t -> [f, f', f'', f'''] (e.g. a track angle from kinematics)."""
+
+    def __init__(self, fn, breaks=()):
+        self.fn = fn
+        self._breaks = tuple(breaks)
+
+    @property
+    def breaks(self):
+        return self._breaks
+
+    def derivs(self, t):
+        return [np.asarray(x, dtype=float) for x in self.fn(np.asarray(t, dtype=float))]

@@ -1,0 +1,108 @@
+"""Curved-track manoeuvres: level turn and user waypoints (xe is not from eq. 9 here).
+
+Both re-plan with replan_style "fixed-path": a quintic correction per axis takes the
+decision-point deviation back onto the path by tm (the path is time-parameterised, so a
+speed modifier is not offered for them).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import make_interp_spline
+
+from .base import Manoeuvre, check_constraint
+from .path import CumulativeIntegral, speed_of
+from .polynomials import cubic_transition
+from .profiles import Constant, Func, Piecewise, Poly
+
+
+class LevelTurn(Manoeuvre):
+    """Constant speed and altitude; the turn rate ramps up (cubic), holds, ramps down.
+
+    turn_rad is the total track change (positive right, NED); ramp_s defaults to tm/4.
+    Under the natural sideslip constraint the heading follows the track angle chi.
+    """
+
+    replan_style = "fixed-path"
+
+    def __init__(self, speed_mps, turn_rad, duration_s, ramp_s=None, constraint="sideslip"):
+        t_m = float(duration_s)
+        ramp = t_m / 4 if ramp_s is None else float(ramp_s)
+        if not 0 < ramp <= t_m / 2:
+            raise ValueError(f"ramp_s must be in (0, duration/2], got {ramp}")
+        if not speed_mps > 0:
+            raise ValueError(f"flight speed must be > 0, got {speed_mps}")
+        self.duration_s, self.constraint = t_m, check_constraint(constraint)
+        self.turn_rad, self.ramp_s = float(turn_rad), ramp
+        rate = self.turn_rad / (t_m - ramp)  # the two cubic ramps each give half a ramp of rate
+        up = np.polyint(cubic_transition(ramp, 0.0, rate))  # chi(0) = 0, continues at `rate`
+        chi_down_start = np.polyval(up, ramp) + rate * (t_m - 2 * ramp)
+        down = np.polyint(cubic_transition(ramp, rate, 0.0))
+        down[-1] += chi_down_start
+        self.chi = Piecewise([0.0, t_m - ramp], [Poly(up, 0.0, ramp), Poly(down, t_m - ramp, t_m)])
+        self.speed_mps = self.initial_speed_mps = float(speed_mps)
+        self.speed_profile = Constant(speed_mps)
+        self.heading_profile = self.chi
+        self.sideslip_profile = Constant(0.0)
+        brk = (ramp, t_m - ramp)
+        self._xi = CumulativeIntegral(lambda t: speed_mps * np.cos(self.chi(t)), 0.0, t_m, brk)
+        self._yi = CumulativeIntegral(lambda t: speed_mps * np.sin(self.chi(t)), 0.0, t_m, brk)
+
+    def kinematics(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        chi, chd, chdd, _ = self.chi.derivs(t)
+        v, c, s, z = self.speed_mps, np.cos(chi), np.sin(chi), np.zeros_like(t)
+        pos = np.column_stack([self._xi(t), self._yi(t), z])
+        vel = np.column_stack([v * c, v * s, z])
+        acc = np.column_stack([-v * chd * s, v * chd * c, z])
+        jerk = np.column_stack([-v * chdd * s - v * chd**2 * c, v * chdd * c - v * chd**2 * s, z])
+        return pos, vel, acc, jerk
+
+
+class Waypoints(Manoeuvre):
+    """Degree-5 interpolating spline through the origin and points_m (NED, m).
+
+    Knot times come from chord lengths at speed_mps (scaled to duration_s if given). The
+    ends are clamped: start velocity (V, 0, 0) and end velocity V along the last chord,
+    zero acceleration at both, so the trajectory starts and ends in trimmed flight. The
+    flight speed is |spline'|.
+    """
+
+    replan_style = "fixed-path"
+
+    def __init__(self, points_m, speed_mps, duration_s=None, constraint="sideslip"):
+        pts = np.asarray(points_m, dtype=float).reshape(-1, 3)
+        if np.allclose(pts[0], 0.0):
+            pts = pts[1:]
+        pts = np.vstack([np.zeros(3), pts])
+        if len(pts) < 2:
+            raise ValueError("waypoints need at least one point besides the origin")
+        if not speed_mps > 0:
+            raise ValueError(f"flight speed must be > 0, got {speed_mps}")
+        chords = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        if np.any(chords <= 0):
+            raise ValueError("consecutive waypoints must differ")
+        knots = np.concatenate([[0.0], np.cumsum(chords)]) / speed_mps
+        if duration_s is not None:
+            knots *= float(duration_s) / knots[-1]
+        v_scale = chords.sum() / speed_mps / knots[-1]  # speed scaling when duration is imposed
+        v_end = speed_mps * v_scale * (pts[-1] - pts[-2]) / chords[-1]
+        v_start = np.array([speed_mps * v_scale, 0.0, 0.0])
+        bc = ([(1, v_start), (2, np.zeros(3))], [(1, v_end), (2, np.zeros(3))])
+        self.spline = make_interp_spline(knots, pts, k=5, bc_type=bc)
+        self._d = [self.spline.derivative(k) if k else self.spline for k in range(4)]
+        self.points_m = pts
+        self.duration_s, self.constraint = float(knots[-1]), check_constraint(constraint)
+        self.speed_profile = Func(lambda t: speed_of(*self.kinematics(t)[1:]), breaks=tuple(knots))
+        self.initial_speed_mps = float(speed_mps * v_scale)
+        self.heading_profile = None  # track angle
+        self.sideslip_profile = Constant(0.0)
+
+    def kinematics(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        tc = np.clip(t, 0.0, self.duration_s)  # constant velocity outside, like every profile
+        pos, vel = self._d[0](tc), self._d[1](tc)
+        pos = pos + vel * (t - tc)[:, None]
+        out = tc == t
+        acc = self._d[2](tc) * out[:, None]
+        jerk = self._d[3](tc) * out[:, None]
+        return pos, vel, acc, jerk
