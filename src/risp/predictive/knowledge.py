@@ -1,0 +1,270 @@
+"""A priori knowledge base (paper 2.2): earlier inverse-simulation results that let PRISM
+rank and prune decision-tree candidates before spending inverse simulations on them.
+
+Storage is the SQLite ``cases`` table of ``risp.io.kb_schema`` (single source of the DDL).
+Predictions interpolate, by inverse-distance weighting over normalised parameters, the peak
+of the breached control among the nearest stored cases. With no relevant rows the prior is
+neutral: it neither re-orders nor prunes.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import sqlite3
+from pathlib import Path
+from typing import Callable, Iterable, Mapping, Optional, Sequence
+
+from risp.io import kb_schema
+from risp.predictive.candidates import Candidate, Plan
+from risp.units import mps_to_kt, rad_to_deg
+
+# Parameters a case is located by; heading_change_deg lives in params_json (no column for it).
+FEATURES = ("speed_kt", "height_m", "offset_m", "distance_m", "duration_s", "heading_change_deg")
+
+
+def default_kb_path() -> Path:
+    """$RISP_CACHE/knowledge.sqlite, else $XDG_CACHE_HOME/risp/..., else ~/.cache/risp/..."""
+    if os.environ.get("RISP_CACHE"):
+        return Path(os.environ["RISP_CACHE"]) / "knowledge.sqlite"
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "risp" / "knowledge.sqlite"
+
+
+def _canon(obj):
+    """Integral floats -> int so 40 and 40.0 hash the same (as the sweep's case ids do)."""
+    if isinstance(obj, float) and obj.is_integer():
+        return int(obj)
+    if isinstance(obj, Mapping):
+        return {str(k): _canon(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_canon(v) for v in obj]
+    return obj
+
+
+def case_id_for(params: Mapping) -> str:
+    """Stable hash of the case parameters (key order and 40 vs 40.0 do not matter)."""
+    text = json.dumps(_canon(params), sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha1(text.encode()).hexdigest()
+
+
+class KnowledgeBase:
+    """The ``cases`` table; created if missing. Use as a context manager or call close()."""
+
+    def __init__(self, path: os.PathLike | str):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._con = sqlite3.connect(self.path)
+        self._con.row_factory = sqlite3.Row
+        with self._con:
+            self._con.execute(kb_schema.DDL)
+            self._con.execute(kb_schema.INDEX_DDL)
+
+    def close(self):
+        self._con.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def upsert(self, record: Mapping) -> str:
+        """Insert or update one case by case_id (idempotent). ``constraint`` is accepted for
+        ``constraint_``; case_id and params_json are derived when absent. Returns case_id."""
+        rec = dict(record)
+        if "constraint" in rec:
+            rec["constraint_"] = rec.pop("constraint")
+        unknown = set(rec) - set(kb_schema.COLUMN_NAMES)
+        if unknown:
+            raise ValueError(f"unknown knowledge-base columns: {', '.join(sorted(unknown))}")
+        if "params_json" not in rec:
+            params = {k: v for k, v in rec.items() if k in FEATURES + ("aircraft", "type", "method", "constraint_")}
+            rec["params_json"] = json.dumps(params, sort_keys=True)
+        rec.setdefault("case_id", case_id_for(json.loads(rec["params_json"])))
+        cols = list(rec)
+        updates = ", ".join(f"{c} = excluded.{c}" for c in cols if c != "case_id")
+        sql = (f"INSERT INTO cases ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))}) "
+               f"ON CONFLICT(case_id) DO UPDATE SET {updates}")
+        with self._con:
+            self._con.execute(sql, [rec[c] for c in cols])
+        return rec["case_id"]
+
+    def __len__(self) -> int:
+        return self._con.execute("SELECT COUNT(*) FROM cases").fetchone()[0]
+
+    def status(self, case_id: str) -> Optional[str]:
+        """The stored status of a case, None when absent."""
+        row = self._con.execute("SELECT status FROM cases WHERE case_id = ?", (case_id,)).fetchone()
+        return row[0] if row else None
+
+    def query(self, aircraft: str, type: str, method: Optional[str] = None,
+              constraint: Optional[str] = None) -> list[dict]:
+        sql, args = "SELECT * FROM cases WHERE aircraft = ? AND type = ?", [aircraft, type]
+        if method is not None:
+            sql, args = sql + " AND method = ?", args + [method]
+        if constraint is not None:
+            sql, args = sql + " AND constraint_ = ?", args + [constraint]
+        return [dict(r) for r in self._con.execute(sql + " ORDER BY case_id", args)]
+
+    def nearest(self, aircraft: str, type: str, speed_kt: float, height_m: Optional[float] = None,
+                offset_m: Optional[float] = None, duration_s: Optional[float] = None,
+                constraint: Optional[str] = None, k: int = 4, method: Optional[str] = None,
+                distance_m: Optional[float] = None) -> list[dict]:
+        """The k cases closest in the given parameters (None = ignored), each with a
+        ``distance`` key (parameters normalised by their spread among the rows)."""
+        target = {"speed_kt": speed_kt, "height_m": height_m, "offset_m": offset_m,
+                  "duration_s": duration_s, "distance_m": distance_m}
+        return _nearest(self.query(aircraft, type, method, constraint), target, k)
+
+
+def _features(row: Mapping) -> dict:
+    f = {k: row.get(k) for k in FEATURES}
+    try:
+        params = json.loads(row.get("params_json") or "{}")
+    except ValueError:
+        params = {}
+    f["heading_change_deg"] = float(params.get("heading_change_deg", 0.0))
+    return f
+
+
+def _nearest(rows: Sequence[Mapping], target: Mapping[str, Optional[float]], k: int) -> list[dict]:
+    dims = [d for d, v in target.items() if v is not None]
+    feats = [(_features(r), r) for r in rows]
+    feats = [(f, r) for f, r in feats if all(f[d] is not None for d in dims)]
+    if not feats:
+        return []
+    # Normalise by each parameter's spread so that knots, metres and seconds compare.
+    scale = {}
+    for d in dims:
+        vals = [f[d] for f, _ in feats]
+        scale[d] = (max(vals) - min(vals)) or 1.0
+    out = []
+    for f, r in feats:
+        dist = math.sqrt(sum(((f[d] - target[d]) / scale[d]) ** 2 for d in dims))
+        out.append({**r, "distance": dist})
+    out.sort(key=lambda r: (r["distance"], r["case_id"]))
+    return out[:k]
+
+
+class Prior:
+    """Predicts, per candidate, the peak of the breached control (% of range, as an
+    exceedance: 100 = at the breached limit) from the knowledge base.
+
+    plan: the manoeuvre as currently planned; breach: its Breach (control, value % of range).
+    A candidate whose changed parameter has no spread in the data (e.g. a heading change with
+    only zero-heading-change rows, or a constraint with no rows) gets no prediction.
+    """
+
+    def __init__(self, kb: Optional[KnowledgeBase], aircraft: str, type: str, plan: Plan,
+                 duration_s: Optional[float], breach, margin_pct: float = 5.0, k: int = 4,
+                 method: str = "inverse"):
+        self.plan, self.duration_s, self.breach = plan, duration_s, breach
+        self.margin_pct, self.k = margin_pct, k
+        upper = breach.value >= 50.0
+        self._col = f"{'max' if upper else 'min'}_{breach.control}_pct"
+        self._upper = upper
+        rows = kb.query(aircraft, type, method) if kb is not None else []
+        self._rows = [r for r in rows if r.get(self._col) is not None]
+        self._cache: dict[Candidate, Optional[float]] = {}
+
+    @property
+    def neutral(self) -> bool:
+        return not self._rows
+
+    def _target(self, c: Candidate) -> tuple[str, dict]:
+        p = self.plan.apply(c)
+        t = {"speed_kt": mps_to_kt(p.speed_mps), "height_m": p.height_m, "offset_m": p.offset_m,
+             "distance_m": p.distance_m, "duration_s": self.duration_s,
+             "heading_change_deg": rad_to_deg(p.heading_rad - self.plan.heading_rad)}
+        return p.constraint, t
+
+    def predict(self, c: Candidate) -> Optional[float]:
+        if c not in self._cache:
+            self._cache[c] = self._predict(c)
+        return self._cache[c]
+
+    def _predict(self, c: Candidate) -> Optional[float]:
+        constraint, target = self._target(c)
+        rows = [r for r in self._rows if r.get("constraint_") == constraint]
+        if not rows:
+            return None
+        # Ignore dimensions the data cannot resolve; but a candidate changing such a
+        # dimension cannot be predicted at all.
+        changed = _changed_dims(c)
+        feats = [_features(r) for r in rows]
+        for d in list(target):
+            vals = {f[d] for f in feats if f[d] is not None}
+            if target[d] is not None and len(vals) <= 1 and vals != {target[d]}:
+                if d in changed:
+                    return None
+                target[d] = None
+        near = _nearest(rows, target, self.k)
+        if not near:
+            return None
+        if near[0]["distance"] < 1e-12:
+            return self._exceedance(near[0])
+        w = [1.0 / r["distance"] ** 2 for r in near]
+        return sum(wi * self._exceedance(r) for wi, r in zip(w, near)) / sum(w)
+
+    def _exceedance(self, row) -> float:
+        v = row[self._col]
+        return v if self._upper else 100.0 - v
+
+    def order(self, candidates: Iterable[Candidate]) -> list[Candidate]:
+        """Predicted feasible first, keeping the tree order (least change first) within
+        each group, so a correct prior accepts the same candidate as no prior."""
+        cands = list(candidates)
+        if self.neutral:
+            return cands
+        ok = [c for c in cands if (p := self.predict(c)) is not None and p <= 100.0]
+        ok_set = set(ok)
+        return ok + [c for c in cands if c not in ok_set]
+
+    def prune(self, candidates: Iterable[Candidate]) -> list[Candidate]:
+        """Drop candidates predicted beyond the limit by more than margin_pct."""
+        cands = list(candidates)
+        if self.neutral:
+            return cands
+        return [c for c in cands if (p := self.predict(c)) is None or p <= 100.0 + self.margin_pct]
+
+
+def _changed_dims(c: Candidate) -> set[str]:
+    dims = set()
+    for a in c.actions:
+        if a.modifier == "speed":
+            dims.add("speed_kt")
+        elif a.modifier == "heading":
+            dims.add("heading_change_deg")
+        elif a.modifier == "geometry":
+            dims.add(f"{a.value[0]}_m")
+    return dims
+
+
+def build_knowledge_base(path, grid: Iterable[Mapping], run_case: Callable[[dict], Mapping],
+                         skip_existing: bool = True) -> list[str]:
+    """Run ``run_case`` on each grid row and upsert its record; returns the case ids.
+
+    A row's own ``case_id`` (e.g. from a sweep expansion) is kept; otherwise it is hashed.
+    A case that raises is stored with status "error" so that a rerun can find and retry it;
+    with skip_existing, cases already stored without error are not run again (resume).
+    """
+    ids = []
+    with KnowledgeBase(path) as kb:
+        for row in grid:
+            params = dict(row)
+            cid = params.pop("case_id", None) or case_id_for(params)  # a sweep's id wins
+            ids.append(cid)
+            if skip_existing and kb.status(cid) not in (None, "error"):
+                continue
+            try:
+                rec = dict(run_case(params))
+            except Exception as e:  # keep the sweep going; the row records why
+                rec = {"aircraft": params.get("aircraft", "?"), "type": params.get("type", "?"),
+                       "method": params.get("method", "inverse"), "status": "error",
+                       "error": f"{e.__class__.__name__}: {e}"}
+            rec["case_id"] = cid
+            rec.setdefault("params_json", json.dumps(params, sort_keys=True, default=str))
+            kb.upsert(rec)
+    return ids

@@ -1,0 +1,164 @@
+"""A priori knowledge base and the prior it gives the decision tree (synthetic data)."""
+import json
+import sqlite3
+
+import pytest
+
+from risp.io import kb_schema
+from risp.predictive.candidates import Action, Candidate, Plan
+from risp.predictive.knowledge import (KnowledgeBase, Prior, build_knowledge_base, case_id_for,
+                                       default_kb_path)
+from risp.predictive.tree import Breach, Evaluation, ModifierConfig, generate_candidates, search
+from risp.units import kt_to_mps, mps_to_kt, rad_to_deg
+
+
+def collective_pct(speed_kt, height_m):
+    """Synthetic peak collective (% of range): 116 % at 140 kt / 35 m, 100 % at 130 kt."""
+    return 100.0 + 1.6 * (speed_kt - 130.0) + 1.0 * (height_m - 35.0)
+
+
+def popup_case(p):
+    pct = collective_pct(p["speed_kt"], p["height_m"])
+    return {"aircraft": "lynx", "type": "pop-up", "method": "inverse", "speed_kt": p["speed_kt"],
+            "height_m": p["height_m"], "duration_s": 5.0, "constraint_": "heading",
+            "status": "converged" if pct <= 100 else "limit-breached",
+            "max_theta0_pct": pct, "min_theta0_pct": 20.0}
+
+
+GRID = [{"aircraft": "lynx", "type": "pop-up", "speed_kt": v, "height_m": h}
+        for v in [100 + 2.5 * i for i in range(21)] for h in (25.0, 30.0, 35.0, 40.0)]
+
+
+@pytest.fixture
+def kb(tmp_path):
+    build_knowledge_base(tmp_path / "kb.sqlite", GRID, popup_case)
+    with KnowledgeBase(tmp_path / "kb.sqlite") as k:
+        yield k
+
+
+def test_schema_comes_from_kb_schema(tmp_path):
+    KnowledgeBase(tmp_path / "a" / "kb.sqlite").close()  # parent folder created
+    con = sqlite3.connect(tmp_path / "a" / "kb.sqlite")
+    cols = tuple(r[1] for r in con.execute("PRAGMA table_info(cases)"))
+    assert cols == kb_schema.COLUMN_NAMES
+
+
+def test_upsert_is_idempotent(tmp_path):
+    with KnowledgeBase(tmp_path / "kb.sqlite") as kb:
+        rec = {"aircraft": "lynx", "type": "pop-up", "method": "inverse", "speed_kt": 140.0,
+               "height_m": 35.0, "constraint": "heading", "status": "limit-breached"}
+        cid = kb.upsert(rec)
+        assert kb.upsert(rec) == cid and len(kb) == 1
+        kb.upsert({**rec, "status": "converged"})
+        assert len(kb) == 1 and kb.query("lynx", "pop-up")[0]["status"] == "converged"
+        kb.upsert({**rec, "case_id": "other"})
+        assert len(kb) == 2
+        with pytest.raises(ValueError, match="bogus"):
+            kb.upsert({**rec, "bogus": 1})
+    assert case_id_for({"a": 40.0, "b": 1}) == case_id_for({"b": 1, "a": 40})
+
+
+def test_query_and_nearest(kb):
+    assert len(kb.query("lynx", "pop-up")) == len(GRID)
+    assert kb.query("lynx", "pop-up", method="prism") == []
+    assert kb.query("lynx", "pop-up", constraint="sideslip") == []
+    assert kb.query("puma", "pop-up") == []
+    near = kb.nearest("lynx", "pop-up", 136.0, height_m=35.0, k=4)
+    assert len(near) == 4 and near[0]["speed_kt"] == 135.0 and near[0]["height_m"] == 35.0
+    assert [r["distance"] for r in near] == sorted(r["distance"] for r in near)
+
+
+def test_build_resumes_and_records_errors(tmp_path):
+    calls = []
+
+    def case(p):
+        calls.append(p["speed_kt"])
+        if p["speed_kt"] == 120:
+            raise RuntimeError("trim failed")
+        return popup_case({**p, "height_m": 35.0})
+
+    grid = [{"aircraft": "lynx", "type": "pop-up", "speed_kt": v} for v in (110, 120, 130)]
+    ids = build_knowledge_base(tmp_path / "kb.sqlite", grid, case)
+    assert calls == [110, 120, 130] and len(set(ids)) == 3
+    with KnowledgeBase(tmp_path / "kb.sqlite") as kb:
+        err = [r for r in kb.query("lynx", "pop-up") if r["status"] == "error"]
+        assert len(err) == 1 and err[0]["error"] == "RuntimeError: trim failed"
+        assert json.loads(err[0]["params_json"])["speed_kt"] == 120
+    build_knowledge_base(tmp_path / "kb.sqlite", grid, case)  # only the failed case reruns
+    assert calls == [110, 120, 130, 120]
+    with KnowledgeBase(tmp_path / "kb.sqlite") as kb:
+        assert len(kb) == 3
+
+
+def test_default_path(monkeypatch, tmp_path):
+    monkeypatch.setenv("RISP_CACHE", str(tmp_path))
+    assert default_kb_path() == tmp_path / "knowledge.sqlite"
+    monkeypatch.delenv("RISP_CACHE")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "x"))
+    assert default_kb_path() == tmp_path / "x" / "risp" / "knowledge.sqlite"
+
+
+PLAN = Plan(speed_mps=kt_to_mps(140.0), height_m=35.0)
+BREACH = Breach("theta0", 3.3, 116.0)
+
+
+def truth(c):
+    """The 'real' inverse simulation the prior approximates (heading does not help)."""
+    p = PLAN.apply(c)
+    pct = collective_pct(mps_to_kt(p.speed_mps), p.height_m)
+    return Evaluation(pct <= 100 + 1e-9, None if pct <= 100 + 1e-9 else BREACH, (100 - pct) / 100)
+
+
+def test_prior_predicts_by_interpolation(kb):
+    prior = Prior(kb, "lynx", "pop-up", PLAN, 5.0, BREACH)
+    s = lambda kt: Candidate.of(Action("speed", kt_to_mps(kt)))
+    assert prior.predict(s(-10)) == pytest.approx(100.0)  # on a grid point: exact
+    assert 100.0 < prior.predict(s(-9)) < 104.0  # between grid points
+    # no rows with heading changes or with the sideslip constraint: no prediction
+    assert prior.predict(Candidate.of(Action("heading", 0.1))) is None
+    assert prior.predict(Candidate.of(Action("constraint", "sideslip"))) is None
+
+
+def test_prior_reduces_evaluations_and_keeps_the_answer(kb):
+    cfg, app = ModifierConfig(), {"speed", "heading", "constraint"}
+    plain = search(cfg, truth, app)
+    prior = Prior(kb, "lynx", "pop-up", PLAN, 5.0, BREACH, margin_pct=5.0)
+    informed = search(cfg, truth, app, prior=prior)
+    assert plain.accepted == informed.accepted == Candidate.of(Action("speed", kt_to_mps(-10)))
+    assert plain.evaluations == 4 and informed.evaluations == 1
+    pruned = {round(mps_to_kt(c.get("speed").value), 1) for c, r in informed.skipped
+              if r == "prior" and len(c) == 1}
+    assert pruned == {-2.5, -5.0}  # 112 % and 108 % > 105 %; -7.5 kt (104 %) is kept
+    ordered = prior.order(generate_candidates(cfg, app))
+    assert [round(mps_to_kt(c.actions[0].value), 1) for c in ordered[:2]] == [-10.0, -15.0]
+
+
+def test_empty_database_gives_a_neutral_prior(tmp_path):
+    with KnowledgeBase(tmp_path / "empty.sqlite") as kb:
+        prior = Prior(kb, "lynx", "pop-up", PLAN, 5.0, BREACH)
+        assert prior.neutral
+        cands = list(generate_candidates(ModifierConfig(), {"speed", "heading"}))
+        assert prior.order(cands) == cands and prior.prune(cands) == cands
+        a = search(ModifierConfig(), truth, {"speed", "heading"}, prior=prior)
+        b = search(ModifierConfig(), truth, {"speed", "heading"})
+        assert a.tried == b.tried and a.skipped == b.skipped == []
+    assert Prior(None, "lynx", "pop-up", PLAN, 5.0, BREACH).neutral
+
+
+def test_heading_rows_and_lower_limit_breach(tmp_path):
+    # longitudinal cyclic at 60 kt, relieved by heading changes stored in params_json
+    with KnowledgeBase(tmp_path / "kb.sqlite") as kb:
+        for dh in (0, 5, 10, 15):
+            kb.upsert({"aircraft": "lynx", "type": "pop-up", "method": "inverse", "speed_kt": 60.0,
+                       "height_m": 34.0, "duration_s": 5.0, "constraint_": "heading",
+                       "status": "x", "min_theta1s_pct": -8.0 + dh,
+                       "params_json": json.dumps({"speed_kt": 60, "heading_change_deg": dh})})
+        plan = Plan(speed_mps=kt_to_mps(60.0), height_m=34.0)
+        prior = Prior(kb, "lynx", "pop-up", plan, 5.0, Breach("theta1s", 4.2, -8.0))
+        h = lambda deg: Candidate.of(Action("heading", deg * 3.141592653589793 / 180))
+        assert prior.predict(h(15)) == pytest.approx(100 - 7.0)  # exceedance below the lower limit
+        assert prior.predict(h(5)) == pytest.approx(100 + 3.0)
+        # speed has no spread in these rows: a speed change cannot be predicted
+        assert prior.predict(Candidate.of(Action("speed", -1.0))) is None
+        order = prior.order(generate_candidates(ModifierConfig(), {"heading"}))
+        assert [round(rad_to_deg(c.actions[0].value)) for c in order[:2]] == [10, 15]
