@@ -9,7 +9,9 @@ from __future__ import annotations
 import functools
 import multiprocessing
 import os
+import socket
 import time
+from urllib.parse import urlsplit
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -153,6 +155,13 @@ def connect(scheduler, timeout_s: float = 5.0):
 
     if isinstance(scheduler, Client):
         return scheduler, False
+    url = urlsplit(str(scheduler))
+    if url.scheme == "tcp" and url.hostname and url.port:
+        # plain TCP probe first: a refused port fails in ms instead of after Dask's retry timeout
+        try:
+            socket.create_connection((url.hostname, url.port), timeout=timeout_s).close()
+        except OSError as e:
+            raise SchedulerError(f"{scheduler}: cannot reach the Dask scheduler: {_one_line(e)}") from None
     try:
         return Client(scheduler, timeout=f"{timeout_s}s", set_as_default=False), True
     except Exception as e:
@@ -165,7 +174,7 @@ def _run_dask(pending, case_fn, record, client) -> None:
     futures = client.map(functools.partial(execute_case, case_fn), pending, pure=False)
     case_of = {f.key: c for f, c in zip(futures, pending)}
     try:
-        for f in as_completed(futures):
+        for f in as_completed(futures, loop=client.loop):  # no default client: we never set one
             try:
                 rec = f.result()
             except Exception as e:  # e.g. KilledWorker: the case took its workers down

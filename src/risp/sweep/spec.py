@@ -69,6 +69,8 @@ class SweepSpec(BaseModel):
                 except ValidationError as e:
                     err = e.errors()[0]
                     raise ValueError(f"{key}: {'.'.join(map(str, err['loc']))}: {err['msg']}") from None
+                except ValueError as e:
+                    raise ValueError(f"{key}: {e}") from None
             elif not isinstance(val, list):
                 val = [val]  # a scalar pins the value for every case
             if not val:

@@ -9,6 +9,7 @@ Only the parent process writes here, so SQLite sees a single writer.
 """
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import sqlite3
@@ -47,6 +48,7 @@ class SweepStore:
         self.dir = Path(out_dir)
         self.sweep_id = sweep.sweep_id
         fresh = self._check_meta(sweep)
+        self._lock()
         self.con = sqlite3.connect(self.dir / KB)
         # WAL: readers (PRISM, results export) never block the writer. synchronous=NORMAL is
         # still durable against a killed process (lost only on OS crash/power loss).
@@ -64,6 +66,17 @@ class SweepStore:
             text = json.dumps(sweep.definition(), indent=2, sort_keys=True, default=str)
             _atomic_write(self.dir / SWEEP_JSON, lambda tmp: Path(tmp).write_text(text))
         (self.dir / TH_DIR).mkdir(exist_ok=True)
+        for tmp in (self.dir / TH_DIR).glob(".*.tmp"):  # left by a run killed mid-write
+            tmp.unlink()
+
+    def _lock(self) -> None:
+        """One run per folder: the flock dies with the process, so a killed run never blocks a resume."""
+        self._lockf = open(self.dir / ".lock", "w")
+        try:
+            fcntl.flock(self._lockf, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lockf.close()
+            raise SpecError(f"{self.dir}: another run is using this folder") from None
 
     def _check_meta(self, sweep) -> bool:
         """Raise if the folder holds another sweep; True if sweep.json is still to be written."""
@@ -116,6 +129,7 @@ class SweepStore:
 
     def close(self) -> None:
         self.con.close()
+        self._lockf.close()
 
     def __enter__(self):
         return self

@@ -1,0 +1,222 @@
+"""Sweep engine: expansion, store, runner (1 worker, process pool, Dask), resume after kill."""
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import textwrap
+import time
+
+import pandas as pd
+import pytest
+import yaml
+
+from risp.errors import RispError, SpecError
+from risp.sweep import SchedulerError, SweepStore, load_sweep, read_results, read_timehistory, run_sweep, sweep_from_dict
+from risp.sweep.cases import dummy_case
+
+BASE = {"aircraft": "lynx", "manoeuvre": {"type": "pop-up", "speed_kt": 100, "height_m": 20, "duration_s": 5},
+        "constraint": "heading"}
+
+
+def make(grid=None, cases=(), **kw):
+    return sweep_from_dict({"base": BASE, "grid": grid or {}, "cases": list(cases), **kw})
+
+
+def small_grid(n_speeds=4):
+    return {"manoeuvre.speed_kt": [40 + 20 * i for i in range(n_speeds)],
+            "manoeuvre.height_m": {"start": 10, "stop": 30, "step": 10}}
+
+
+def n_rows(out):
+    with sqlite3.connect(out / "knowledge.sqlite") as con:
+        return con.execute("SELECT COUNT(*), COUNT(DISTINCT case_id) FROM cases").fetchone()
+
+
+# --- expansion ---------------------------------------------------------------------------
+
+def test_grid_expansion_and_stable_ids():
+    sw = make({"manoeuvre.speed_kt": [40, 60, 80], "manoeuvre.height_m": {"start": 10, "stop": 60, "step": 10}},
+              cases=[{"manoeuvre.speed_kt": 120, "constraint": "sideslip"}])
+    assert len(sw.cases) == 3 * 6 + 1
+    c0 = sw.cases[0]
+    assert c0.params == {"manoeuvre.speed_kt": 40, "manoeuvre.height_m": 10.0}
+    assert c0.spec_dict["manoeuvre"] == {"type": "pop-up", "speed_kt": 40, "height_m": 10.0, "duration_s": 5}
+    assert BASE["manoeuvre"]["speed_kt"] == 100  # base not mutated
+    assert sorted({c.spec_dict["manoeuvre"]["height_m"] for c in sw.cases[:-1]}) == [10, 20, 30, 40, 50, 60]
+    assert sw.cases[-1].spec_dict["constraint"] == "sideslip"
+    assert len({c.case_id for c in sw.cases}) == len(sw.cases)
+    # same case -> same id, whatever the order of keys, the grid layout, or 60 vs 60.0
+    again = make({"manoeuvre.height_m": [60.0], "manoeuvre.speed_kt": [80.0]})
+    assert again.cases[0].case_id in {c.case_id for c in sw.cases}
+    assert make({"manoeuvre.speed_kt": [40, 60]}).cases[0].case_id == make({"manoeuvre.speed_kt": [40]}).cases[0].case_id
+    assert make({"manoeuvre.speed_kt": [40]}, method="prism").cases[0].case_id != make({"manoeuvre.speed_kt": [40]}).cases[0].case_id
+    # sweep_id is the set of cases: reordering the grid does not change it
+    assert make({"manoeuvre.speed_kt": [80, 40]}).sweep_id == make({"manoeuvre.speed_kt": [40, 80]}).sweep_id
+
+
+def test_aircraft_list_duplicates_and_validate():
+    sw = make({"manoeuvre.speed_kt": [40, 60]}, cases=[{"manoeuvre.speed_kt": 40}], aircraft=["lynx", "puma"])
+    assert [c.spec_dict["aircraft"] for c in sw.cases] == ["lynx", "lynx", "puma", "puma"]  # overlap run once
+
+    def validate(d):
+        if d["manoeuvre"]["speed_kt"] > 50:
+            raise ValueError("manoeuvre.speed_kt: too fast\nfor this")
+        return {**d, "time_step_s": 0.02}  # normalised specs are what gets hashed and run
+
+    sw = sweep_from_dict({"base": BASE, "grid": {"manoeuvre.speed_kt": [40]}}, validate=validate)
+    assert sw.cases[0].spec_dict["time_step_s"] == 0.02
+    with pytest.raises(SpecError) as e:
+        sweep_from_dict({"base": BASE, "grid": {"manoeuvre.speed_kt": [40, 60]}}, "s.yaml", validate=validate)
+    assert "\n" not in str(e.value) and str(e.value).startswith("s.yaml: case 1") and "too fast" in str(e.value)
+
+
+def test_base_spec_file_relative_to_sweep(tmp_path):
+    (tmp_path / "specs").mkdir()
+    (tmp_path / "specs" / "popup.yaml").write_text(yaml.safe_dump(BASE))
+    f = tmp_path / "sweep.yaml"
+    f.write_text(yaml.safe_dump({"base_spec": "specs/popup.yaml", "grid": {"manoeuvre.speed_kt": [40, 60]}}))
+    sw = load_sweep(f)
+    assert sw.base == BASE and sw.cases[1].spec_dict["manoeuvre"]["speed_kt"] == 60
+    assert sw.cases[0].case_id == make({"manoeuvre.speed_kt": [40]}).cases[0].case_id
+
+
+@pytest.mark.parametrize("doc, where", [
+    ({"base": BASE, "grid": {}}, "grid: no cases"),
+    ({"base": BASE}, "grid: no cases"),
+    ({"base": BASE, "grid": {"manoeuvre.speed_kt": []}}, "grid: manoeuvre.speed_kt: empty value list"),
+    ({"base": BASE, "grid": {"manoeuvre.speed_kt": [40]}, "girdd": 1}, "girdd: Extra inputs"),
+    ({"base": BASE, "grid": {"manoeuvre.height_m": {"start": 10, "stop": 0, "step": 10}}}, "grid: manoeuvre.height_m: empty range"),
+    ({"base": BASE, "grid": {"manoeuvre.height_m": {"start": 10, "stop": 20}}}, "grid: manoeuvre.height_m: step: Field required"),
+    ({"base": BASE, "method": "forward", "grid": {"x": [1]}}, "method:"),
+    ({"base": BASE, "base_spec": "x.yaml", "grid": {"x": [1]}}, "base: give exactly one"),
+    ({"grid": {"x": [1]}}, "base: give exactly one"),
+    ({"base": BASE, "base_spec": None, "grid": {"x": [1]}, "aircraft": []}, "aircraft: empty aircraft list"),
+])
+def test_spec_errors_are_one_line(tmp_path, doc, where):
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump(doc))
+    with pytest.raises(SpecError) as e:
+        load_sweep(f)
+    msg = str(e.value)
+    assert "\n" not in msg and msg.startswith(f"{f}: ") and where in msg, msg
+
+
+def test_missing_base_spec_file(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump({"base_spec": "nope.yaml", "grid": {"x": [1]}}))
+    with pytest.raises(SpecError, match=r"base_spec: cannot read"):
+        load_sweep(f)
+
+
+# --- store -------------------------------------------------------------------------------
+
+def test_timehistory_and_no_double_record(tmp_path):
+    sw = make({"manoeuvre.speed_kt": [60, 80]})
+    rep = run_sweep(sw, tmp_path / "o", dummy_case, workers=1, progress=False)
+    assert (rep.ran, rep.errors, rep.already_done) == (2, 0, 0)
+    df = read_results(tmp_path / "o")
+    th = read_timehistory(tmp_path / "o", df.case_id[0])
+    assert list(th.columns[:2]) == ["t", "theta0_deg"] and len(th) == 251
+    assert df.timehistory[0] == f"timehistories/{df.case_id[0]}.parquet"
+    with SweepStore(tmp_path / "o", sw) as st:
+        assert st.record({"case_id": df.case_id[0], "aircraft": "x", "type": "y", "method": "inverse",
+                          "status": "converged", "params_json": "{}"}) is False
+    assert n_rows(tmp_path / "o") == (2, 2)
+    rep = run_sweep(sw, tmp_path / "o", dummy_case, workers=1, progress=False)
+    assert (rep.ran, rep.already_done) == (0, 2)
+
+
+def test_failing_case_recorded_and_sweep_continues(tmp_path):
+    sw = make({"manoeuvre.speed_kt": [-10, 60, 80]})
+    rep = run_sweep(sw, tmp_path / "o", dummy_case, workers=2, progress=False)
+    assert (rep.ran, rep.errors) == (3, 1)
+    df = read_results(tmp_path / "o").set_index("speed_kt")
+    assert df.loc[-10.0, "status"] == "error" and "ValueError: speed_kt" in df.loc[-10.0, "error"]
+    assert set(df.loc[[60.0, 80.0], "status"]) <= {"converged", "limit-breached"}
+    # a resume does not retry recorded errors (they are results too)
+    assert run_sweep(sw, tmp_path / "o", dummy_case, workers=1, progress=False).ran == 0
+
+
+def test_different_sweep_in_same_folder_refused(tmp_path):
+    out = tmp_path / "o"
+    run_sweep(make({"manoeuvre.speed_kt": [60]}), out, dummy_case, workers=1, progress=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    with pytest.raises(SpecError) as e:
+        run_sweep(make({"manoeuvre.speed_kt": [70]}), out, dummy_case, workers=1, progress=False)
+    assert "\n" not in str(e.value) and "different sweep" in str(e.value)
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    # a knowledge base of another sweep without sweep.json is refused too, before sweep.json is written
+    (out / "sweep.json").unlink()
+    with pytest.raises(SpecError, match="another sweep"):
+        run_sweep(make({"manoeuvre.speed_kt": [70]}), out, dummy_case, workers=1, progress=False)
+    assert not (out / "sweep.json").exists() and n_rows(out) == (1, 1)
+
+
+def test_unreachable_scheduler_fails_fast_writes_nothing(tmp_path):
+    t0 = time.perf_counter()
+    with pytest.raises(SchedulerError) as e:
+        run_sweep(make({"manoeuvre.speed_kt": [60]}), tmp_path / "o", dummy_case, scheduler="tcp://127.0.0.1:1")
+    assert time.perf_counter() - t0 < 3
+    assert isinstance(e.value, RispError) and "\n" not in str(e.value) and "tcp://127.0.0.1:1" in str(e.value)
+    assert not (tmp_path / "o").exists()
+
+
+# --- same numbers everywhere ---------------------------------------------------------------
+
+def test_identical_results_1_worker_2_workers_dask(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    sw = make(small_grid(4), cases=[{"manoeuvre.speed_kt": -1}])
+    run_sweep(sw, tmp_path / "w1", dummy_case, workers=1, progress=False)
+    run_sweep(sw, tmp_path / "w2", dummy_case, workers=2, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        rep = run_sweep(sw, tmp_path / "dask", dummy_case, scheduler=cluster.scheduler_address, progress=False)
+    assert (rep.ran, rep.errors) == (13, 1)
+    tables = [read_results(tmp_path / d).drop(columns="compute_s") for d in ("w1", "w2", "dask")]
+    assert len(tables[0]) == 13 and tables[0].case_id.is_monotonic_increasing
+    for t in tables[1:]:
+        pd.testing.assert_frame_equal(tables[0], t, check_exact=True)
+    for cid in tables[0].case_id[tables[0].status != "error"]:
+        pd.testing.assert_frame_equal(read_timehistory(tmp_path / "w1", cid), read_timehistory(tmp_path / "dask", cid),
+                                      check_exact=True)
+
+
+# --- kill and resume -----------------------------------------------------------------------
+
+def test_sigkill_then_resume_records_every_case_once(tmp_path):
+    out = tmp_path / "o"
+    spec = {"base": {**BASE, "dummy_work": 3}, "grid": small_grid(12)}  # 36 cases of ~30 ms
+    (tmp_path / "sweep.yaml").write_text(yaml.safe_dump(spec))
+    script = textwrap.dedent(f"""
+        from risp.sweep import load_sweep, run_sweep
+        from risp.sweep.cases import dummy_case
+        if __name__ == "__main__":
+            run_sweep(load_sweep({str(tmp_path / 'sweep.yaml')!r}), {str(out)!r}, dummy_case, workers=2, progress=False)
+    """)
+    (tmp_path / "go.py").write_text(script)
+    # own session, so the kill takes the pool workers too (as a crash of the whole job would)
+    proc = subprocess.Popen([sys.executable, str(tmp_path / "go.py")], start_new_session=True)
+    try:
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            if (out / "knowledge.sqlite").exists():
+                try:
+                    if n_rows(out)[0] >= 5:
+                        break
+                except sqlite3.OperationalError:  # table not created yet
+                    pass
+            assert proc.poll() is None, "sweep finished before it could be killed"
+            time.sleep(0.02)
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    killed_at = n_rows(out)[0]
+    assert 5 <= killed_at < 36
+    sw = load_sweep(tmp_path / "sweep.yaml")
+    rep = run_sweep(sw, out, dummy_case, workers=1, progress=False)
+    assert rep.already_done == killed_at and rep.ran == 36 - killed_at
+    assert n_rows(out) == (36, 36)
+    df = read_results(out)
+    assert sorted(df.case_id) == sorted(c.case_id for c in sw.cases) and (df.status != "error").all()
+    assert not list((out / "timehistories").glob(".*.tmp"))  # a temp file may survive only the killed write
