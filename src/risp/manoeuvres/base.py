@@ -75,6 +75,7 @@ class Manoeuvre(ABC):
     heading_profile: Profile | None = None  # None: the track angle (zero-sideslip heading)
     sideslip_profile: Profile = Constant(0.0)
     replan_style = "point-to-point"
+    hover = False  # all three axes prescribed, flight speed = |vel| (bob-up, curved paths)
 
     @abstractmethod
     def kinematics(self, t):

@@ -67,6 +67,7 @@ class FlightPath(Manoeuvre):
         self.y_profile: Profile = y
         self.z_profile: Profile = z
         self.x_profile: Profile | None = x
+        self.hover = x is not None
         self.t0, self.x0 = float(t0), float(x0)
         self.heading_profile = Constant(0.0) if heading is None and constraint == "heading" else heading
         self.sideslip_profile = sideslip if sideslip is not None else Constant(0.0)
