@@ -1,0 +1,80 @@
+# Westland Lynx (DRA research Lynx ZD559): the reference aircraft of the PRISM paper.
+# Sources: [P] G. D. Padfield, Helicopter Flight Dynamics, 2nd ed. (2007), Appendix 4B, Helisim
+# data set, as transcribed in the HEROES toolbox (numbers only). [A] = assumption, justified inline.
+name: lynx
+description: Westland Lynx (DRA research Lynx ZD559), Helisim data set
+rotation: anticlockwise          # [P] Helisim form (advancing blade on the right)
+mass_kg: 4314.7                  # [P] Ma
+inertia:
+  xx_kgm2: 2767.1                # [P] Ixx
+  yy_kgm2: 13904.5               # [P] Iyy
+  zz_kgm2: 12208.8               # [P] Izz
+  xz_kgm2: 2034.8                # [P] Ixz
+main_rotor:
+  radius_m: 6.4                  # [P] R
+  blades: 4                      # [P] Nb
+  chord_m: 0.391                 # [P] c  (solidity 0.0778, derived)
+  omega_radps: 35.63             # [P] Omega (tip speed 228 m/s)
+  lift_slope_per_rad: 6.0        # [P] a0
+  profile_drag_delta0: 0.009     # [P] delta0
+  profile_drag_delta2: 37.983    # [P] delta2
+  twist_rad: -0.14               # [P] theta_tw
+  flap_inertia_kgm2: 678.14      # [P] I_beta (Lock number 7.12 at sea level, derived)
+  hub_stiffness_nm_per_rad: 166352.0   # [P] K_beta (centre-spring equivalent of the hingeless hub)
+  shaft_tilt_rad: 0.0698         # [P] gamma_s, forward
+  hub_x_m: 0.0198                # [P] x_cg = -0.0198 m: c.g. aft of the shaft, so the hub is ahead
+  hub_height_m: 1.274            # [P] h_R
+  polar_inertia_kgm2: 2984.0     # [A] Nb*I_beta = 2712.6 (rigid blades about the shaft) + 10 % for hub and transmission
+tail_rotor:
+  radius_m: 1.106                # [P] R_T
+  solidity: 0.208                # [P] s_T
+  gear_ratio: 5.8                # [P] g_T (Omega_T = 206.65 rad/s)
+  lift_slope_per_rad: 6.0        # [P] a0T
+  profile_drag_delta0: 0.008     # [P] delta_T0
+  profile_drag_delta2: 5.334     # [P] delta_T2
+  twist_rad: 0.0                 # [A] untwisted tail-rotor blades (usual for a tail rotor working at both thrust signs)
+  delta3_deg: -45.0              # [P] pitch-flap coupling
+  lock_number: 4.0               # [A] no blade inertia is public; 3-5 is typical of tail rotors (light blades, high Omega)
+  arm_m: 7.66                    # [P] l_T
+  height_m: 1.146                # [P] h_T
+  fin_blockage: 0.05             # [A] fin area 1.107 m^2 against a 3.84 m^2 disc; Padfield's blockage correction is a few per cent
+fuselage:
+  # [A] Padfield gives the Lynx fuselage only as charts. Taken as the Bo105 polynomials (aircraft-data.md)
+  # scaled geometrically by (R_Lynx/R_Bo105)^2 = 1.699 for forces and ^3 = 2.215 for moments: the two
+  # hingeless-rotor aircraft of the same class. The resulting drag area, 1.73 m^2, is in the range quoted for the Lynx.
+  reference_speed_mps: 30.48
+  x_n: {c0: -986.5, c1: -771.4, c2: 10.5, c3: 7899.0}
+  z_n: {c0: -86.8, c1: -2042.3, c2: 2575.3, c3: -1026.6}
+  m_nm: {c0: -2639.4, c1: 28241.0, c2: 18163.0, c3: -12837.0}
+  y_n: {c0: -11.7, c1: -4076.1, c2: -2.9, c3: 21.6}
+  n_nm: {c0: 0.0, c1: -22208.0}
+  polynomial_limit_deg: 20.0     # [A] validity stated for the Bo105 polynomials
+  vertical_drag_area_m2: 4.3     # [A] Bo105 value 2.5 m^2 scaled by 1.699: hover download about 3 % of thrust
+tailplane:
+  area_m2: 1.197                 # [P] S_tp
+  arm_m: 7.66                    # [P] l_tp
+  height_m: 1.0                  # [A] tailplane on the fin below the tail rotor (h_T = 1.146 m)
+  incidence_rad: -0.0175         # [P] alpha_tp0
+  lift_slope_per_rad: 3.5        # [A] between the Bo105 (3.262) and Puma (3.7) values, low-aspect-ratio surface
+  cl_max: 1.2                    # [A] typical stall of a small tail surface
+fin:
+  area_m2: 1.107                 # [P] S_fn
+  arm_m: 7.48                    # [P] l_fn
+  height_m: 0.9                  # [A] fin centre of pressure below the tail rotor hub
+  incidence_rad: -0.0524         # [P] beta_fn0 (unloads the tail rotor in forward flight)
+  lift_slope_per_rad: 2.8        # [A] Bo105 value 2.704 rounded up: fin of similar aspect ratio
+  cl_max: 1.2                    # [A] as the tailplane
+wake:
+  tail_downwash_factor: 1.5      # [A] wake downwash at the tail between the disc (1) and the far-wake (2) values
+engine:
+  max_power_kw: 1327.4           # [P] 2 x Gem 42-1 at 663.7 kW max continuous
+  time_constant_s: 0.15          # [A] typical turboshaft torque lag
+  governor_kp_nm_per_radps: 23000.0  # [A] ~1 % droop for a 30 % torque step (I_R/K_p = 0.13 s)
+  governor_ki_nm_per_rad: 11500.0    # [A] isochronous trim; integral time 2 s
+limits_deg:
+  # [A] The Lynx's control ranges are not public. Chosen once, documented in docs/aircraft.md, used for
+  # every scenario: ranges about the trimmed-flight envelope (hover to 160 kt) as on a Helisim-class Lynx.
+  theta0: [0.0, 20.0]
+  theta1s: [-15.0, 10.0]
+  theta1c: [-8.0, 8.0]
+  theta0tr: [-10.0, 20.0]

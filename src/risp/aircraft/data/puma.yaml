@@ -1,0 +1,75 @@
+# Aerospatiale Puma SA330: a third configuration, with a clockwise main rotor.
+# Sources: [P] Padfield, Helicopter Flight Dynamics, 2nd ed., App. 4B (HEROES transcription).
+# [A] = assumption, justified inline.
+name: puma
+description: Aerospatiale SA330 Puma, Helisim data set
+rotation: clockwise              # [A] French practice: the Puma's rotor turns clockwise seen from above
+mass_kg: 5805.0                  # [P]
+inertia:
+  xx_kgm2: 9638.0                # [P]
+  yy_kgm2: 33240.0               # [P]
+  zz_kgm2: 25889.0               # [P]
+  xz_kgm2: 2226.0                # [P]
+main_rotor:
+  radius_m: 7.5                  # [P]
+  blades: 4                      # [P]
+  chord_m: 0.5401                # [P]
+  omega_radps: 27.0              # [P]
+  lift_slope_per_rad: 5.73       # [P]
+  profile_drag_delta0: 0.008     # [A] between the Lynx (0.009) and Bo105 (0.0074) values
+  profile_drag_delta2: 9.5       # [A] articulated rotor with older sections; Padfield's Puma delta2 order of magnitude
+  twist_rad: -0.14               # [P]
+  flap_inertia_kgm2: 1280.0      # [P]
+  hub_stiffness_nm_per_rad: 48149.0   # [P] centre-spring equivalent of the hinge offset
+  shaft_tilt_rad: 0.0873         # [P]
+  hub_x_m: -0.0375               # [P] x_cg = 0.0375 m ahead of the shaft
+  hub_height_m: 2.157            # [P]
+  polar_inertia_kgm2: 5632.0     # [A] Nb*I_beta = 5120 + 10 %
+tail_rotor:
+  radius_m: 1.56                 # [P]
+  solidity: 0.12                 # [P] derived: 5*0.1176/(pi*1.56)
+  gear_ratio: 4.82               # [P] derived: 130.14/27
+  lift_slope_per_rad: 5.73       # [A] as the main rotor
+  profile_drag_delta0: 0.008     # [A]
+  profile_drag_delta2: 5.334     # [A] the Lynx tail-rotor value
+  twist_rad: 0.0                 # [A]
+  delta3_deg: -45.0              # [A]
+  lock_number: 4.0               # [A]
+  arm_m: 9.0                     # [P]
+  height_m: 1.587                # [P]
+  fin_blockage: 0.05             # [A]
+fuselage:
+  reference_speed_mps: 30.48     # [P]
+  x_n: {c0: -822.9, c1: 44.5, c2: 911.9, c3: 1663.6}        # [P]
+  z_n: {c0: -458.2, c1: -5693.7, c2: 2077.3, c3: -3958.9}   # [P]
+  m_nm: {c0: -1065.7, c1: 8745.0, c2: 12473.5, c3: -10033.0}  # [P]
+  y_n: {c0: 0.0, c1: -11672.0}                                # [P]
+  n_nm: {c0: 0.0, c1: -24269.2, c2: 0.0, c3: 97619.0}         # [P]
+  polynomial_limit_deg: 20.0     # [A] as the Bo105
+  vertical_drag_area_m2: 6.0     # [A] Bo105 value scaled by the disc-area ratio
+tailplane:
+  area_m2: 1.34                  # [P]
+  arm_m: 9.0                     # [A] not given; at the tail-rotor station
+  height_m: 0.0                  # [A]
+  incidence_rad: -0.0262         # [P]
+  lift_slope_per_rad: 3.7        # [P] CL = 3.7 (alpha - 3.92 alpha^3)
+  cl_max: 0.72                   # [P] maximum of that cubic (at alpha = 0.29 rad)
+fin:
+  area_m2: 1.395                 # [P]
+  arm_m: 8.5                     # [A] not given; just ahead of the tail rotor
+  height_m: 1.0                  # [A]
+  incidence_rad: 0.0175          # [P]
+  lift_slope_per_rad: 2.8        # [A] as the Lynx
+  cl_max: 1.2                    # [A]
+wake:
+  tail_downwash_factor: 1.5      # [A]
+engine:
+  max_power_kw: 2350.0           # [A] 2 x Turbomeca Turmo IVC, 1175 kW each (public type data)
+  time_constant_s: 0.15          # [A]
+  governor_kp_nm_per_radps: 60000.0  # [A]
+  governor_ki_nm_per_rad: 30000.0    # [A]
+limits_deg:
+  theta0: [0.0, 20.0]            # [A] as the Lynx
+  theta1s: [-15.0, 10.0]
+  theta1c: [-8.0, 8.0]
+  theta0tr: [-10.0, 20.0]

@@ -1,0 +1,165 @@
+"""Load and validate aircraft files; pack them into the core parameter vector."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydantic import ValidationError
+
+from ..core.atmosphere import G0, isa
+from ..core.layout import U
+from ..core.params import NP, P
+from ..errors import ConfigError
+from ..io.validation import first_error_line
+from .schema import AircraftConfig
+
+_DATA = "data"
+
+
+def list_aircraft() -> list[str]:
+    """Names of the aircraft shipped with risp."""
+    root = resources.files(__package__) / _DATA
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".yaml"))
+
+
+def _read(name_or_path: str | Path) -> tuple[dict, str]:
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        if not path.is_file():
+            raise ConfigError(f"{path}: no such aircraft file")
+        text, source = path.read_text(), str(path)
+    else:
+        name = str(name_or_path)
+        if name not in list_aircraft():
+            raise ConfigError(f"unknown aircraft '{name}' (known: {', '.join(list_aircraft())}; or give a path to a YAML file)")
+        res = resources.files(__package__) / _DATA / f"{name}.yaml"
+        text, source = res.read_text(), f"{name}.yaml"
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{source}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: expected a mapping of fields at the top level")
+    return data, source
+
+
+@dataclass(frozen=True)
+class Aircraft:
+    """A validated configuration plus flight-condition options, packed for the core.
+
+    Immutable: two simulations with different options hold different Aircraft objects, so they
+    cannot interfere.
+    """
+
+    config: AircraftConfig
+    source: str
+    altitude_m: float = 0.0
+    temp_offset_k: float = 0.0
+    dynamic_inflow: bool = False
+    hold_rotorspeed: bool = False
+    params: np.ndarray = field(repr=False, default=None)
+
+    def __post_init__(self):
+        object.__setattr__(self, "params", pack(self.config, self.altitude_m, self.temp_offset_k,
+                                                self.dynamic_inflow, self.hold_rotorspeed))
+        self.params.setflags(write=False)
+
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+    def with_options(self, **kw) -> "Aircraft":
+        opts = dict(altitude_m=self.altitude_m, temp_offset_k=self.temp_offset_k,
+                    dynamic_inflow=self.dynamic_inflow, hold_rotorspeed=self.hold_rotorspeed)
+        opts.update(kw)
+        return Aircraft(self.config, self.source, **opts)
+
+    def limits_rad(self) -> np.ndarray:
+        """Control ranges, shape (NU, 2), rad, in risp.core.layout.U order."""
+        lim = self.config.limits_deg
+        return np.radians(np.array([getattr(lim, c.name) for c in U], dtype=float))
+
+    def limits_deg_dict(self) -> dict[str, list[float]]:
+        lim = self.config.limits_deg
+        return {c.name: list(getattr(lim, c.name)) for c in U}
+
+
+def load_aircraft(name_or_path: str | Path, **options) -> Aircraft:
+    """Load a shipped aircraft by name (``lynx``) or a user file by path, validated."""
+    data, source = _read(name_or_path)
+    try:
+        cfg = AircraftConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(first_error_line(exc, source)) from None
+    try:
+        return Aircraft(cfg, source, **options)
+    except ValueError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
+
+
+def pack(cfg: AircraftConfig, altitude_m=0.0, temp_offset_k=0.0, dynamic_inflow=False,
+         hold_rotorspeed=False) -> np.ndarray:
+    """Fill the core parameter vector (risp.core.params.P) from a configuration."""
+    p = np.full(NP, np.nan)
+    rho, _, _, a = isa(altitude_m, temp_offset_k)
+    mr, tr, fu = cfg.main_rotor, cfg.tail_rotor, cfg.fuselage
+    p[P.mass] = cfg.mass_kg
+    p[P.ixx], p[P.iyy], p[P.izz], p[P.ixz] = (cfg.inertia.xx_kgm2, cfg.inertia.yy_kgm2,
+                                              cfg.inertia.zz_kgm2, cfg.inertia.xz_kgm2)
+    p[P.rot_dir] = 1.0 if cfg.rotation == "anticlockwise" else -1.0
+    p[P.mr_radius] = mr.radius_m
+    p[P.mr_blades] = mr.blades
+    p[P.mr_chord] = mr.chord_m
+    p[P.mr_omega_nom] = mr.omega_radps
+    p[P.mr_a0] = mr.lift_slope_per_rad
+    p[P.mr_delta0] = mr.profile_drag_delta0
+    p[P.mr_delta2] = mr.profile_drag_delta2
+    p[P.mr_twist] = mr.twist_rad
+    p[P.mr_iflap] = mr.flap_inertia_kgm2
+    p[P.mr_kbeta] = mr.hub_stiffness_nm_per_rad
+    p[P.mr_shaft_tilt] = mr.shaft_tilt_rad
+    p[P.mr_hub_x] = mr.hub_x_m
+    p[P.mr_hub_z] = -mr.hub_height_m
+    p[P.mr_polar_inertia] = mr.polar_inertia_kgm2
+    p[P.mr_solidity] = mr.blades * mr.chord_m / (math.pi * mr.radius_m)
+    p[P.tr_radius] = tr.radius_m
+    p[P.tr_solidity] = tr.solidity
+    p[P.tr_gear] = tr.gear_ratio
+    p[P.tr_a0] = tr.lift_slope_per_rad
+    p[P.tr_delta0] = tr.profile_drag_delta0
+    p[P.tr_delta2] = tr.profile_drag_delta2
+    p[P.tr_twist] = tr.twist_rad
+    p[P.tr_tan_delta3] = math.tan(math.radians(tr.delta3_deg))
+    p[P.tr_lock] = tr.lock_number
+    p[P.tr_x] = -tr.arm_m
+    p[P.tr_z] = -tr.height_m
+    p[P.tr_blockage] = tr.fin_blockage
+    p[P.fus_qref] = 0.5 * fu.reference_density_kgpm3 * fu.reference_speed_mps ** 2
+    for key, poly in (("x", fu.x_n), ("z", fu.z_n), ("m", fu.m_nm), ("y", fu.y_n), ("n", fu.n_nm)):
+        for i in range(4):
+            p[P[f"fus_{key}{i}"]] = getattr(poly, f"c{i}")
+    p[P.fus_alpha_max] = math.radians(fu.polynomial_limit_deg)
+    p[P.fus_vertical_drag_area] = fu.vertical_drag_area_m2
+    for pre, s in (("tp", cfg.tailplane), ("fn", cfg.fin)):
+        p[P[f"{pre}_area"]] = s.area_m2
+        p[P[f"{pre}_x"]] = -s.arm_m
+        p[P[f"{pre}_z"]] = -s.height_m
+        p[P[f"{pre}_incidence"]] = s.incidence_rad
+        p[P[f"{pre}_a0"]] = s.lift_slope_per_rad
+        p[P[f"{pre}_clmax"]] = s.cl_max
+    p[P.wake_tail_factor] = cfg.wake.tail_downwash_factor
+    p[P.eng_power_max] = cfg.engine.max_power_kw * 1e3
+    p[P.eng_tau] = cfg.engine.time_constant_s
+    p[P.gov_kp] = cfg.engine.governor_kp_nm_per_radps
+    p[P.gov_ki] = cfg.engine.governor_ki_nm_per_rad
+    p[P.rho] = rho
+    p[P.dyn_inflow] = 1.0 if dynamic_inflow else 0.0
+    p[P.hold_omega] = 1.0 if hold_rotorspeed else 0.0
+    p[P.gravity] = G0
+    p[P.speed_of_sound] = a
+    assert np.all(np.isfinite(p)), "parameter vector not fully packed"
+    return p

@@ -1,0 +1,101 @@
+"""Layout of the flat parameter vector ``p`` that the compiled core reads.
+
+The aircraft layer (risp.aircraft.pack) fills it by name from a validated configuration;
+the core reads it with ``p[P.name]``. Derived quantities (solidity, Lock number at sea level,
+...) are computed once at packing time, not per right-hand-side call.
+"""
+from enum import IntEnum
+
+
+class P(IntEnum):
+    # mass and inertia
+    mass = 0
+    ixx = 1
+    iyy = 2
+    izz = 3
+    ixz = 4
+    # main rotor
+    rot_dir = 5  # +1 anticlockwise seen from above (Helisim form), -1 clockwise
+    mr_radius = 6
+    mr_blades = 7
+    mr_chord = 8
+    mr_omega_nom = 9
+    mr_a0 = 10
+    mr_delta0 = 11
+    mr_delta2 = 12
+    mr_twist = 13
+    mr_iflap = 14
+    mr_kbeta = 15
+    mr_shaft_tilt = 16  # forward tilt, rad
+    mr_hub_x = 17  # hub position from the c.g., body axes (x forward, z down)
+    mr_hub_z = 18
+    mr_polar_inertia = 19  # rotor + transmission polar inertia referred to the main rotor
+    mr_solidity = 20
+    # tail rotor
+    tr_radius = 21
+    tr_solidity = 22
+    tr_gear = 23  # tail-rotor speed / main-rotor speed
+    tr_a0 = 24
+    tr_delta0 = 25
+    tr_delta2 = 26
+    tr_twist = 27
+    tr_tan_delta3 = 28
+    tr_lock = 29
+    tr_x = 30
+    tr_z = 31
+    tr_blockage = 32  # fraction of tail-rotor thrust lost to fin blockage
+    # fuselage: cubic polynomials in incidence / sideslip at reference dynamic pressure
+    fus_qref = 33
+    fus_x0 = 34
+    fus_x1 = 35
+    fus_x2 = 36
+    fus_x3 = 37
+    fus_z0 = 38
+    fus_z1 = 39
+    fus_z2 = 40
+    fus_z3 = 41
+    fus_m0 = 42
+    fus_m1 = 43
+    fus_m2 = 44
+    fus_m3 = 45
+    fus_y0 = 46
+    fus_y1 = 47
+    fus_y2 = 48
+    fus_y3 = 49
+    fus_n0 = 50
+    fus_n1 = 51
+    fus_n2 = 52
+    fus_n3 = 53
+    fus_alpha_max = 54  # polynomial validity; incidence/sideslip are clipped to it
+    fus_vertical_drag_area = 55  # m^2, fuselage download in the rotor wake and in vertical flow
+    # tailplane
+    tp_area = 56
+    tp_x = 57
+    tp_z = 58
+    tp_incidence = 59
+    tp_a0 = 60
+    tp_clmax = 61
+    # fin
+    fn_area = 62
+    fn_x = 63
+    fn_z = 64
+    fn_incidence = 65
+    fn_a0 = 66
+    fn_clmax = 67
+    # main-rotor wake at the tail
+    wake_tail_factor = 68  # downwash at the tail / main-rotor induced velocity when immersed
+    # engine and governor
+    eng_power_max = 69
+    eng_tau = 70
+    gov_kp = 71
+    gov_ki = 72
+    # atmosphere and options
+    rho = 73  # air density at the flight altitude
+    dyn_inflow = 74  # 1.0: Pitt-Peters states; 0.0: quasi-steady Glauert uniform inflow
+    hold_omega = 75  # 1.0: rotorspeed held at nominal; 0.0: engine/governor dynamics
+    gravity = 76
+    speed_of_sound = 77
+
+
+NP = len(P)
+PARAM_NAMES = tuple(m.name for m in P)

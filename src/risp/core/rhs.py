@@ -1,0 +1,192 @@
+"""The model: a stateless right-hand side xdot = f(t, x, u, p) and its outputs.
+
+Every solver (trim, forward simulation, linearisation, inverse simulation, PRISM) calls
+this one function. Body axes x forward, y right, z down; Euler angles 3-2-1; earth axes
+north-east-down.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+from .airframe import airframe_loads
+from .layout import NX, NY, S, U, Y
+from .params import P
+from .rotor import main_rotor, pitt_peters_rates
+from .tailrotor import tail_rotor
+
+
+@njit(cache=True)
+def evaluate(t, x, u, p, xdot, y):
+    """Fill xdot (len NX) and the outputs y (len NY). Returns False if a rotor iteration failed."""
+    ub = x[S.u]
+    vb = x[S.v]
+    wb = x[S.w]
+    pr = x[S.p]
+    qr = x[S.q]
+    rr = x[S.r]
+    phi = x[S.phi]
+    th = x[S.theta]
+    psi = x[S.psi]
+    hold = p[P.hold_omega] > 0.5
+    om = p[P.mr_omega_nom] if hold else x[S.omega]
+    rho = p[P.rho]
+    rd = p[P.rot_dir]  # mirror the lateral-directional axes for a clockwise rotor
+    # ---------------- main rotor (shaft axes: body pitched nose-down by the shaft tilt)
+    hx = p[P.mr_hub_x]
+    hz = p[P.mr_hub_z]
+    uhb = ub + qr * hz
+    vhb = vb + rr * hx - pr * hz
+    whb = wb - qr * hx
+    gs = p[P.mr_shaft_tilt]
+    cg = math.cos(gs)
+    sg = math.sin(gs)
+    uh = uhb * cg + whb * sg
+    wh = -uhb * sg + whb * cg
+    ph = pr * cg + rr * sg
+    rh = -pr * sg + rr * cg
+    mr = np.empty(16)
+    main_rotor(p, rho, om, uh, rd * vhb, wh, rd * ph, qr, u[U.theta0], u[U.theta1s], u[U.theta1c],
+               x[S.lam0], x[S.lam1s], x[S.lam1c], mr)
+    fxh = mr[0]
+    fyh = rd * mr[1]
+    fzh = mr[2]
+    lh = rd * mr[3]
+    mh = mr[4]
+    q_mr = mr[5]
+    nh = rd * q_mr  # torque reaction on the airframe about the shaft
+    # shaft -> body
+    fx = fxh * cg - fzh * sg
+    fz = fxh * sg + fzh * cg
+    fy = fyh
+    l_mr = lh * cg - nh * sg
+    n_mr = lh * sg + nh * cg
+    m_mr = mh
+    # hub moments plus force x arm
+    L = l_mr + (0.0 * fz - hz * fy)
+    M = m_mr + (hz * fx - hx * fz)
+    N = n_mr + (hx * fy - 0.0 * fx)
+    X = fx
+    Yf = fy
+    Z = fz
+    # ---------------- tail rotor (thrust to starboard for an anticlockwise main rotor)
+    om_tr = om * p[P.tr_gear]
+    xt = p[P.tr_x]
+    zt = p[P.tr_z]
+    ut = ub + qr * zt
+    vt = vb + rr * xt - pr * zt
+    wt = wb - qr * xt
+    tr = np.empty(5)
+    tail_rotor(p, rho, om_tr, math.sqrt(ut * ut + wt * wt), -rd * vt, u[U.theta0tr], tr)
+    fy_tr = rd * tr[0]
+    Yf += fy_tr
+    L += -zt * fy_tr
+    N += xt * fy_tr
+    # ---------------- airframe
+    vi = mr[7] * om * p[P.mr_radius]
+    lnet = mr[14]
+    tan_chi = mr[11] / max(abs(lnet), 1e-3)
+    af = np.empty(8)
+    airframe_loads(p, rho, ub, vb, wb, pr, qr, rr, vi, tan_chi, af)
+    X += af[0]
+    Yf += af[1]
+    Z += af[2]
+    L += af[3]
+    M += af[4]
+    N += af[5]
+    # ---------------- rigid body
+    m = p[P.mass]
+    g = p[P.gravity]
+    sphi = math.sin(phi)
+    cphi = math.cos(phi)
+    sth = math.sin(th)
+    cth = math.cos(th)
+    spsi = math.sin(psi)
+    cpsi = math.cos(psi)
+    xdot[S.u] = X / m - g * sth - (qr * wb - rr * vb)
+    xdot[S.v] = Yf / m + g * cth * sphi - (rr * ub - pr * wb)
+    xdot[S.w] = Z / m + g * cth * cphi - (pr * vb - qr * ub)
+    ixx = p[P.ixx]
+    iyy = p[P.iyy]
+    izz = p[P.izz]
+    ixz = p[P.ixz]
+    a1 = L + (iyy - izz) * qr * rr + ixz * pr * qr
+    a3 = N + (ixx - iyy) * pr * qr - ixz * qr * rr
+    det = ixx * izz - ixz * ixz
+    xdot[S.p] = (izz * a1 + ixz * a3) / det
+    xdot[S.q] = (M + (izz - ixx) * rr * pr + ixz * (rr * rr - pr * pr)) / iyy
+    xdot[S.r] = (ixz * a1 + ixx * a3) / det
+    tth = sth / cth
+    xdot[S.phi] = pr + (qr * sphi + rr * cphi) * tth
+    xdot[S.theta] = qr * cphi - rr * sphi
+    xdot[S.psi] = (qr * sphi + rr * cphi) / cth
+    xdot[S.xe] = (cth * cpsi * ub + (sphi * sth * cpsi - cphi * spsi) * vb
+                  + (cphi * sth * cpsi + sphi * spsi) * wb)
+    xdot[S.ye] = (cth * spsi * ub + (sphi * sth * spsi + cphi * cpsi) * vb
+                  + (cphi * sth * spsi - sphi * cpsi) * wb)
+    xdot[S.ze] = -sth * ub + sphi * cth * vb + cphi * cth * wb
+    # ---------------- rotorspeed, engine and governor
+    q_load = q_mr + p[P.tr_gear] * tr[1]
+    if hold:
+        xdot[S.omega] = 0.0
+        xdot[S.qe] = 0.0
+        xdot[S.xgov] = 0.0
+    else:
+        err = p[P.mr_omega_nom] - om
+        demand = p[P.gov_kp] * err + p[P.gov_ki] * x[S.xgov]
+        qmax = p[P.eng_power_max] / max(om, 1.0)
+        if demand > qmax:
+            demand = qmax
+        elif demand < 0.0:
+            demand = 0.0
+        xdot[S.omega] = (x[S.qe] - q_load) / p[P.mr_polar_inertia]
+        xdot[S.qe] = (demand - x[S.qe]) / p[P.eng_tau]
+        xdot[S.xgov] = err
+    # ---------------- inflow states
+    if p[P.dyn_inflow] > 0.5:
+        dl = np.empty(3)
+        pitt_peters_rates(om, mr[11], lnet, x[S.lam0], x[S.lam1s], x[S.lam1c], mr[6], mr[12], mr[13], dl)
+        xdot[S.lam0] = dl[0]
+        xdot[S.lam1s] = dl[1]
+        xdot[S.lam1c] = dl[2]
+    else:
+        xdot[S.lam0] = 0.0
+        xdot[S.lam1s] = 0.0
+        xdot[S.lam1c] = 0.0
+    # ---------------- outputs
+    y[Y.ct] = mr[6]
+    y[Y.lam0] = mr[7]
+    y[Y.beta0] = mr[8]
+    y[Y.beta1c] = mr[9]
+    y[Y.beta1s] = mr[10]
+    y[Y.power_mr] = q_mr * om
+    y[Y.power_tr] = tr[1] * om_tr
+    y[Y.power] = q_mr * om + tr[1] * om_tr
+    y[Y.thrust_mr] = -mr[2]
+    y[Y.thrust_tr] = tr[0]
+    y[Y.torque_mr] = q_mr
+    y[Y.airspeed] = math.sqrt(ub * ub + vb * vb + wb * wb)
+    y[Y.alpha_f] = af[6]
+    y[Y.beta_f] = af[7]
+    y[Y.mu] = mr[11]
+    y[Y.ct_tr] = tr[2]
+    y[Y.lam0_tr] = tr[3]
+    return mr[15] > 0.5 and tr[4] > 0.5
+
+
+@njit(cache=True)
+def rhs(t, x, u, p):
+    """xdot = f(t, x, u, p): the stateless model right-hand side (SI units, radians)."""
+    xdot = np.empty(NX)
+    y = np.empty(NY)
+    evaluate(t, x, u, p, xdot, y)
+    return xdot
+
+
+@njit(cache=True)
+def outputs(t, x, u, p):
+    """Model outputs y (layout risp.core.layout.Y) at (x, u)."""
+    xdot = np.empty(NX)
+    y = np.empty(NY)
+    evaluate(t, x, u, p, xdot, y)
+    return y

@@ -1,0 +1,275 @@
+"""Main rotor of the Helisim/HGS class (Padfield, Helicopter Flight Dynamics, ch. 3).
+
+Rigid blades with centre-spring flapping, quasi-steady first-harmonic flapping solved in
+hub-wind axes with body-rate (aerodynamic and gyroscopic) terms, linear lift and linear
+twist, profile drag delta0 + delta2*CT^2, hub moments (Nb/2) Kbeta beta1, torque from the
+same blade-element loads. Inflow: Glauert uniform (quasi-steady) or Pitt-Peters states.
+
+Conventions (rotor turning anticlockwise seen from above; the clockwise case is mirrored by
+the caller): azimuth psi = 0 with the blade pointing downwind (aft), blade direction
+(-cos psi, sin psi) in hub-wind axes; flap beta = beta0 + beta1c cos psi + beta1s sin psi
+(beta1c > 0: disc tilted forward; beta1s > 0: disc tilted to port); blade pitch
+theta = theta0 + x*twist + theta1c cos psi + theta1s sin psi (theta1s > 0 tilts the disc aft).
+Nondimensional velocities (/ Omega R): U_T = x + mu sin psi and the flow through the disc
+(positive downwards) U_P = lam + x (lam1c cos + lam1s sin) + x beta' + mu beta cos psi
+- x (p sin psi + q cos psi).
+
+The blade-element integrals are evaluated with Gauss-Legendre (3 points, exact for the
+degree <= 5 radial polynomials) and the uniform-azimuth rule (8 points, exact for trig
+polynomials of degree <= 7): the integrands are polynomials of that degree, so these sums
+ARE the analytic integrals, free of the transcription errors of hand-expanded formulas.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+from .params import P
+
+_GX = np.array([0.5 - 0.5 * math.sqrt(0.6), 0.5, 0.5 + 0.5 * math.sqrt(0.6)])
+_GW = np.array([5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0])
+_NPSI = 8
+_CPSI = np.cos(2.0 * math.pi * np.arange(_NPSI) / _NPSI)
+_SPSI = np.sin(2.0 * math.pi * np.arange(_NPSI) / _NPSI)
+
+
+@njit(cache=True)
+def _lift_moments(mu, lam, l1c, l1s, th0, tw, t1c, t1s, pb, qb, b0, b1c, b1s):
+    """Azimuth-averaged lift integrals: (T, m0, mc, ms).
+
+    T = <int l dx>, m0 = <int x l dx>, mc = 2<int x l cos>, ms = 2<int x l sin>, with the
+    element lift l = U_T^2 theta - U_T U_P (per a0 s/2 normalisation).
+    """
+    T = 0.0
+    m0 = 0.0
+    mc = 0.0
+    ms = 0.0
+    for k in range(_NPSI):
+        c = _CPSI[k]
+        s = _SPSI[k]
+        beta = b0 + b1c * c + b1s * s
+        dbeta = -b1c * s + b1s * c
+        th_c = th0 + t1c * c + t1s * s
+        for i in range(3):
+            x = _GX[i]
+            w = _GW[i]
+            ut = x + mu * s
+            up = lam + x * (l1c * c + l1s * s) + x * dbeta + mu * beta * c - x * (pb * s + qb * c)
+            l = ut * ut * (th_c + x * tw) - ut * up
+            T += w * l
+            xl = w * x * l
+            m0 += xl
+            mc += xl * c
+            ms += xl * s
+    inv = 1.0 / _NPSI
+    return T * inv, m0 * inv, 2.0 * mc * inv, 2.0 * ms * inv
+
+
+@njit(cache=True)
+def _loads(mu, lam, l1c, l1s, th0, tw, t1c, t1s, pb, qb, b0, b1c, b1s, dl):
+    """In-plane force, torque and aerodynamic moment integrals for known flapping and inflow.
+
+    dl = profile drag coefficient / lift slope. Returns (X, Y, Q, Lm, Mm) where X, Y are the
+    hub-wind in-plane forces, Q the torque integral, and Lm = <int x l sin>, Mm = <int x l cos>.
+    """
+    X = 0.0
+    Yf = 0.0
+    Q = 0.0
+    Lm = 0.0
+    Mm = 0.0
+    for k in range(_NPSI):
+        c = _CPSI[k]
+        s = _SPSI[k]
+        beta = b0 + b1c * c + b1s * s
+        dbeta = -b1c * s + b1s * c
+        th_c = th0 + t1c * c + t1s * s
+        for i in range(3):
+            x = _GX[i]
+            w = _GW[i]
+            ut = x + mu * s
+            up = lam + x * (l1c * c + l1s * s) + x * dbeta + mu * beta * c - x * (pb * s + qb * c)
+            th = th_c + x * tw
+            l = ut * ut * th - ut * up
+            ft = ut * th * up - up * up + dl * ut * ut  # tangential force, opposing rotation
+            X += w * (-ft * s + beta * l * c)
+            Yf += w * (-ft * c - beta * l * s)
+            Q += w * x * ft
+            Lm += w * x * l * s
+            Mm += w * x * l * c
+    inv = 1.0 / _NPSI
+    return X * inv, Yf * inv, Q * inv, Lm * inv, Mm * inv
+
+
+@njit(cache=True)
+def _solve3(A, b):
+    """Solve a 3x3 system by Cramer's rule (no allocation in the hot path)."""
+    det = (A[0, 0] * (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1])
+           - A[0, 1] * (A[1, 0] * A[2, 2] - A[1, 2] * A[2, 0])
+           + A[0, 2] * (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]))
+    x0 = (b[0] * (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1])
+          - A[0, 1] * (b[1] * A[2, 2] - A[1, 2] * b[2])
+          + A[0, 2] * (b[1] * A[2, 1] - A[1, 1] * b[2])) / det
+    x1 = (A[0, 0] * (b[1] * A[2, 2] - A[1, 2] * b[2])
+          - b[0] * (A[1, 0] * A[2, 2] - A[1, 2] * A[2, 0])
+          + A[0, 2] * (A[1, 0] * b[2] - b[1] * A[2, 0])) / det
+    x2 = (A[0, 0] * (A[1, 1] * b[2] - b[1] * A[2, 1])
+          - A[0, 1] * (A[1, 0] * b[2] - b[1] * A[2, 0])
+          + b[0] * (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0])) / det
+    return x0, x1, x2
+
+
+@njit(cache=True)
+def glauert_inflow(ca, cb, mu, muz, lam_guess):
+    """Solve lam0 = CT(lam0) / (2 sqrt(mu^2 + (lam0 - muz)^2)) with CT = ca + cb*lam0 affine.
+
+    Damped Newton on g = 2 lam0 sqrt(...) - CT. Returns (lam0, converged).
+    """
+    lam = lam_guess
+    for _ in range(30):
+        lnet = lam - muz
+        vt = math.sqrt(mu * mu + lnet * lnet) + 1e-12
+        g = 2.0 * lam * vt - (ca + cb * lam)
+        dg = 2.0 * vt + 2.0 * lam * lnet / vt - cb
+        if abs(dg) < 1e-12:
+            dg = 1e-12 if dg >= 0.0 else -1e-12
+        step = g / dg
+        # Limit the step: the Glauert curve is steep near vortex-ring conditions.
+        if step > 0.02:
+            step = 0.02
+        elif step < -0.02:
+            step = -0.02
+        lam -= step
+        if abs(step) < 1e-13:
+            return lam, True
+    return lam, abs(step) < 1e-9
+
+
+@njit(cache=True)
+def main_rotor(p, rho, omega, uh, vh, wh, ph, qh, th0, th1s, th1c, lam0_state, l1s_state, l1c_state, out):
+    """Main-rotor loads in shaft axes (x forward, z down along the shaft, anticlockwise rotor).
+
+    Inputs: hub velocity (uh, vh, wh) and body rates (ph, qh) in shaft axes; controls; the
+    Pitt-Peters states (used when p[P.dyn_inflow] is set). Fills ``out``:
+      0 Fx, 1 Fy, 2 Fz, 3 L, 4 M (hub moments), 5 torque Q, 6 CT, 7 lam0, 8 beta0,
+      9 beta1c, 10 beta1s, 11 mu, 12 CL_aero (roll, + more lift on the advancing side),
+      13 CM_aero (+ more lift aft), 14 lam_net (lam0 - muz), 15 converged flag.
+    """
+    R = p[P.mr_radius]
+    OR = omega * R
+    sol = p[P.mr_solidity]
+    a0 = p[P.mr_a0]
+    vinp = math.sqrt(uh * uh + vh * vh)
+    mu = vinp / OR
+    muz = wh / OR
+    if vinp > 1e-9:
+        cw = uh / vinp
+        sw = -vh / vinp
+    else:
+        cw = 1.0
+        sw = 0.0
+    # controls and rates into hub-wind axes
+    t1c = th1c * cw + th1s * sw
+    t1s = th1s * cw - th1c * sw
+    pb = (ph * cw - qh * sw) / omega
+    qb = (ph * sw + qh * cw) / omega
+    tw = p[P.mr_twist]
+    gamma = rho * a0 * p[P.mr_chord] * R ** 4 / p[P.mr_iflap]
+    lb2 = 1.0 + p[P.mr_kbeta] / (p[P.mr_iflap] * omega * omega)
+    dyn = p[P.dyn_inflow] > 0.5
+    l1c = l1c_state if dyn else 0.0
+    l1s = l1s_state if dyn else 0.0
+
+    # Flap moments and thrust are affine in (beta0, beta1c, beta1s, lam0): build the maps.
+    T0, m00, mc0, ms0 = _lift_moments(mu, -muz, l1c, l1s, th0, tw, t1c, t1s, pb, qb, 0.0, 0.0, 0.0)
+    Tl, m0l, mcl, msl = _lift_moments(mu, 1.0 - muz, l1c, l1s, th0, tw, t1c, t1s, pb, qb, 0.0, 0.0, 0.0)
+    Ta, m0a, mca, msa = _lift_moments(mu, -muz, l1c, l1s, th0, tw, t1c, t1s, pb, qb, 1.0, 0.0, 0.0)
+    Tb, m0b, mcb, msb = _lift_moments(mu, -muz, l1c, l1s, th0, tw, t1c, t1s, pb, qb, 0.0, 1.0, 0.0)
+    Tc, m0c, mcc, msc = _lift_moments(mu, -muz, l1c, l1s, th0, tw, t1c, t1s, pb, qb, 0.0, 0.0, 1.0)
+    g2 = 0.5 * gamma
+    A = np.empty((3, 3))
+    A[0, 0] = lb2 - g2 * (m0a - m00)
+    A[0, 1] = -g2 * (m0b - m00)
+    A[0, 2] = -g2 * (m0c - m00)
+    A[1, 0] = -g2 * (mca - mc0)
+    A[1, 1] = lb2 - 1.0 - g2 * (mcb - mc0)
+    A[1, 2] = -g2 * (mcc - mc0)
+    A[2, 0] = -g2 * (msa - ms0)
+    A[2, 1] = -g2 * (msb - ms0)
+    A[2, 2] = lb2 - 1.0 - g2 * (msc - ms0)
+    r = np.empty(3)
+    r[0] = g2 * m00
+    r[1] = g2 * mc0 + 2.0 * pb  # gyroscopic forcing 2 (p cos psi - q sin psi)
+    r[2] = g2 * ms0 - 2.0 * qb
+    a_0, a_1, a_2 = _solve3(A, r)  # flapping at lam0 = 0
+    r[0] = g2 * (m0l - m00)
+    r[1] = g2 * (mcl - mc0)
+    r[2] = g2 * (msl - ms0)
+    d_0, d_1, d_2 = _solve3(A, r)  # d beta / d lam0
+    k = 0.5 * a0 * sol
+    ca = k * (T0 + (Ta - T0) * a_0 + (Tb - T0) * a_1 + (Tc - T0) * a_2)
+    cb = k * ((Tl - T0) + (Ta - T0) * d_0 + (Tb - T0) * d_1 + (Tc - T0) * d_2)
+    ok = True
+    if dyn:
+        lam0 = lam0_state
+    else:
+        guess = math.sqrt(abs(ca) / 2.0) + 0.01 if ca > 0.0 else 0.01
+        lam0, ok = glauert_inflow(ca, cb, mu, muz, guess)
+    ct = ca + cb * lam0
+    b0 = a_0 + d_0 * lam0
+    b1c = a_1 + d_1 * lam0
+    b1s = a_2 + d_2 * lam0
+    delta = p[P.mr_delta0] + p[P.mr_delta2] * ct * ct
+    X, Yf, Q, Lm, Mm = _loads(mu, lam0 - muz, l1c, l1s, th0, tw, t1c, t1s, pb, qb, b0, b1c, b1s, delta / a0)
+    fref = rho * OR * OR * math.pi * R * R
+    Xw = k * X * fref
+    Yw = k * Yf * fref
+    hub = 0.5 * p[P.mr_blades] * p[P.mr_kbeta]
+    Lw = -hub * b1s
+    Mw = -hub * b1c
+    # hub-wind -> shaft axes
+    out[0] = Xw * cw + Yw * sw
+    out[1] = -Xw * sw + Yw * cw
+    out[2] = -ct * fref
+    out[3] = Lw * cw + Mw * sw
+    out[4] = -Lw * sw + Mw * cw
+    out[5] = k * Q * fref * R
+    out[6] = ct
+    out[7] = lam0
+    out[8] = b0
+    out[9] = b1c
+    out[10] = b1s
+    out[11] = mu
+    out[12] = k * Lm
+    out[13] = k * Mm
+    out[14] = lam0 - muz
+    out[15] = 1.0 if ok else 0.0
+
+
+@njit(cache=True)
+def pitt_peters_rates(omega, mu, lam_net, lam0, l1s, l1c, ct, cl, cm, dl):
+    """Pitt-Peters inflow dynamics, hub-wind axes: d/dt (lam0, lam1s, lam1c) into dl.
+
+    M dlam/d(Omega t) + L^-1 lam = (CT, CL, CM) with M = diag(128/75pi, 16/45pi, 16/45pi) and
+    the Peters-HaQuang gain matrix L (wake skew chi, mass-flow parameters V_T and V_m), signs
+    taken so that more lift on the advancing side / aft raises lam1s / lam1c.
+    """
+    vt = math.sqrt(mu * mu + lam_net * lam_net) + 1e-9
+    vm = (mu * mu + lam_net * (lam_net + lam0)) / vt
+    if vm < 1e-4:
+        vm = 1e-4
+    chi = math.atan2(mu, abs(lam_net))
+    tx = math.tan(0.5 * chi)
+    cx = math.cos(chi)
+    l11 = 0.5 / vt
+    l13 = 15.0 * math.pi / 64.0 * tx / vm
+    l31 = 15.0 * math.pi / 64.0 * tx / vt
+    l22 = 4.0 / (1.0 + cx) / vm
+    l33 = 4.0 * cx / (1.0 + cx) / vm
+    det = l11 * l33 - l13 * l31
+    # L^-1 lam for the coupled (lam0, lam1c) block and the lam1s row
+    i0 = (l33 * lam0 - l13 * l1c) / det
+    ic = (-l31 * lam0 + l11 * l1c) / det
+    i_s = l1s / l22
+    dl[0] = omega * 75.0 * math.pi / 128.0 * (ct - i0)
+    dl[1] = omega * 45.0 * math.pi / 16.0 * (cl - i_s)
+    dl[2] = omega * 45.0 * math.pi / 16.0 * (cm - ic)

@@ -1,0 +1,58 @@
+"""Tail rotor: Bailey-type uniform-inflow disc with pitch-flap (delta3) coupling.
+
+Thrust from blade-element theory with linear twist, coning from the centrally hinged
+flap equation (flap frequency ratio 1), effective pitch theta_eff = theta0T + tan(delta3) beta0T,
+Glauert inflow, and a fin-blockage loss. Thrust is positive along the tail rotor's own
+thrust axis; the caller orients that axis (starboard for an anticlockwise main rotor).
+"""
+import math
+
+from numba import njit
+
+from .params import P
+from .rotor import glauert_inflow
+
+
+@njit(cache=True)
+def tail_rotor(p, rho, omega_tr, u_inplane, w_axial, th0t, out):
+    """Tail-rotor thrust and torque.
+
+    u_inplane: edgewise speed at the hub (m/s, >= 0); w_axial: velocity of the hub opposite
+    to the thrust direction (m/s; like w for a main rotor: positive reduces the flow through).
+    Fills out: 0 thrust N, 1 torque N m, 2 CT, 3 lam0, 4 converged flag.
+    """
+    R = p[P.tr_radius]
+    OR = omega_tr * R
+    mu = u_inplane / OR
+    muz = w_axial / OR
+    mu2 = mu * mu
+    sol = p[P.tr_solidity]
+    a0 = p[P.tr_a0]
+    tw = p[P.tr_twist]
+    g8 = p[P.tr_lock] * (rho / 1.225) / 8.0
+    k3 = p[P.tr_tan_delta3]
+    # beta0 = g8 (th_eff (1+mu^2) + 0.8 tw (1 + 5/6 mu^2) - 4/3 lam), th_eff = th0t + k3 beta0:
+    # both are affine in the net inflow lam = lam0 - muz.
+    den = 1.0 - k3 * g8 * (1.0 + mu2)
+    th_a = (th0t + k3 * g8 * 0.8 * tw * (1.0 + 5.0 / 6.0 * mu2)) / den  # at lam = 0
+    th_b = -k3 * g8 * 4.0 / 3.0 / den  # d th_eff / d lam
+    k = 0.5 * a0 * sol
+    # CT = k (th_eff (1/3 + mu^2/2) + tw (1 + mu^2)/4 - lam/2), lam = lam0 - muz
+    c_th = 1.0 / 3.0 + 0.5 * mu2
+    c_tw = 0.25 * (1.0 + mu2) * tw
+    ca = k * ((th_a - th_b * muz) * c_th + c_tw + 0.5 * muz)
+    cb = k * (th_b * c_th - 0.5)
+    guess = math.sqrt(abs(ca) / 2.0) + 0.01
+    if ca < 0.0:
+        guess = -guess
+    lam0, ok = glauert_inflow(ca, cb, mu, muz, guess)
+    ct = ca + cb * lam0
+    delta = p[P.tr_delta0] + p[P.tr_delta2] * ct * ct
+    # power coefficient: induced + axial + profile (4.65 mu^2: Padfield's edgewise correction)
+    cp = ct * (lam0 - muz) + sol * delta / 8.0 * (1.0 + 4.65 * mu2)
+    area = math.pi * R * R
+    out[0] = ct * rho * OR * OR * area * (1.0 - p[P.tr_blockage])
+    out[1] = cp * rho * OR * OR * area * R
+    out[2] = ct
+    out[3] = lam0
+    out[4] = 1.0 if ok else 0.0

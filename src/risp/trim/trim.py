@@ -1,0 +1,205 @@
+"""Trim: steady level, climbing/descending, turning and sideslipping flight.
+
+Unknowns: the four controls, roll and pitch attitude, the track angle relative to the
+heading (heading psi = 0), plus the Pitt-Peters inflow states when dynamic inflow is on.
+Equations: zero body accelerations (6), the prescribed sideslip, zero inflow rates.
+Rotorspeed is nominal; engine torque and governor state are set to carry the rotor load.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import root
+
+from ..aircraft.load import Aircraft
+from ..core.layout import NX, NY, S, U, Y
+from ..core.params import P
+from ..core.rhs import evaluate
+from ..errors import TrimError
+from ..units import kt_to_mps
+
+RESIDUAL_TOL = 1e-8
+
+
+@dataclass(frozen=True)
+class TrimCondition:
+    speed_mps: float
+    climb_rad: float = 0.0  # flight-path angle, + climbing
+    turn_rate_radps: float = 0.0  # + turning right
+    sideslip_rad: float = 0.0
+    altitude_m: float = 0.0
+
+
+@dataclass
+class TrimResult:
+    """A trim point: state, controls, residual (scaled accelerations) and convergence."""
+
+    aircraft: str
+    condition: TrimCondition
+    state: np.ndarray
+    controls: np.ndarray
+    outputs: np.ndarray
+    residual: float
+    iterations: int
+    success: bool
+    message: str = ""
+    params: np.ndarray = field(repr=False, default=None)
+
+    def control_deg(self, name: str) -> float:
+        return math.degrees(self.controls[U[name]])
+
+    def summary(self) -> dict:
+        """Flat dict at the user edge (degrees, knots, kW)."""
+        c = self.condition
+        return {
+            "aircraft": self.aircraft,
+            "speed_kt": c.speed_mps / kt_to_mps(1.0),
+            "climb_deg": math.degrees(c.climb_rad),
+            "turn_rate_deg_s": math.degrees(c.turn_rate_radps),
+            "theta0_deg": self.control_deg("theta0"),
+            "theta1s_deg": self.control_deg("theta1s"),
+            "theta1c_deg": self.control_deg("theta1c"),
+            "theta0tr_deg": self.control_deg("theta0tr"),
+            "phi_deg": math.degrees(self.state[S.phi]),
+            "theta_deg": math.degrees(self.state[S.theta]),
+            "beta0_deg": math.degrees(self.outputs[Y.beta0]),
+            "beta1c_deg": math.degrees(self.outputs[Y.beta1c]),
+            "beta1s_deg": math.degrees(self.outputs[Y.beta1s]),
+            "power_kw": self.outputs[Y.power] / 1e3,
+            "ct": self.outputs[Y.ct],
+            "converged": bool(self.success),
+            "residual": float(self.residual),
+            "iterations": int(self.iterations),
+        }
+
+
+def _state_from(z, cond: TrimCondition, p, dyn: bool) -> np.ndarray:
+    phi, th, chi = z[4], z[5], z[6]
+    V, gam, wt = cond.speed_mps, cond.climb_rad, cond.turn_rate_radps
+    ve = V * np.array([math.cos(gam) * math.cos(chi), math.cos(gam) * math.sin(chi), -math.sin(gam)])
+    cph, sph, cth, sth = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th)
+    # earth -> body with psi = 0
+    dcm = np.array([[cth, 0.0, -sth],
+                    [sph * sth, cph, sph * cth],
+                    [cph * sth, -sph, cph * cth]])
+    vb = dcm @ ve
+    x = np.zeros(NX)
+    x[S.u], x[S.v], x[S.w] = vb
+    x[S.p] = -wt * sth
+    x[S.q] = wt * sph * cth
+    x[S.r] = wt * cph * cth
+    x[S.phi], x[S.theta] = phi, th
+    x[S.omega] = p[P.mr_omega_nom]
+    if dyn:
+        x[S.lam0], x[S.lam1s], x[S.lam1c] = z[7], z[8], z[9]
+    return x
+
+
+def _fill_engine(x, p, y):
+    """Engine torque and governor integral that hold the rotor at nominal speed."""
+    om = p[P.mr_omega_nom]
+    q_load = y[Y.power] / om
+    x[S.qe] = q_load
+    x[S.xgov] = q_load / p[P.gov_ki] if p[P.gov_ki] > 0 else 0.0
+
+
+def _residual(z, cond, p, dyn, hover, scale):
+    x = _state_from(z, cond, p, dyn)
+    xd = np.empty(NX)
+    y = np.empty(NY)
+    evaluate(0.0, x, z[:4], p, xd, y)
+    g = p[P.gravity]
+    r = [xd[S.u] / g, xd[S.v] / g, xd[S.w] / g,
+         xd[S.p] * scale / g, xd[S.q] * scale / g, xd[S.r] * scale / g]
+    r.append(z[6] if hover else (x[S.v] - cond.speed_mps * math.sin(cond.sideslip_rad)) / cond.speed_mps)
+    if dyn:
+        om = p[P.mr_omega_nom]
+        r += [xd[S.lam0] / om, xd[S.lam1s] / om, xd[S.lam1c] / om]
+    return np.array(r)
+
+
+def _initial_guess(cond: TrimCondition, p, dyn):
+    mu = cond.speed_mps / (p[P.mr_omega_nom] * p[P.mr_radius])
+    z = [math.radians(12.0), math.radians(1.0 - 20.0 * mu), math.radians(1.0), math.radians(8.0 - 10 * mu),
+         math.radians(-2.0), math.radians(2.0 - 25.0 * mu * mu), 0.0]
+    if dyn:
+        z += [0.05, 0.0, 0.0]
+    return np.array(z)
+
+
+def trim(aircraft: Aircraft, speed_kt: float = 0.0, climb_deg: float = 0.0, turn_rate_deg_s: float = 0.0,
+         sideslip_deg: float = 0.0, *, guess: TrimResult | None = None, raise_on_failure=True) -> TrimResult:
+    """Trim the aircraft. Raises TrimError (with the reason) when it does not converge."""
+    for label, val in (("speed_kt", speed_kt), ("climb_deg", climb_deg), ("turn_rate_deg_s", turn_rate_deg_s),
+                       ("sideslip_deg", sideslip_deg)):
+        if not math.isfinite(val):
+            raise TrimError(f"{label} must be a finite number, got {val}")
+    if speed_kt < 0:
+        raise TrimError(f"speed_kt must not be negative, got {speed_kt}")
+    if abs(climb_deg) >= 60 or abs(sideslip_deg) >= 60:
+        raise TrimError("climb_deg and sideslip_deg must lie within +-60 deg")
+    cond = TrimCondition(kt_to_mps(speed_kt), math.radians(climb_deg), math.radians(turn_rate_deg_s),
+                         math.radians(sideslip_deg), aircraft.altitude_m)
+    return trim_condition(aircraft, cond, guess=guess, raise_on_failure=raise_on_failure)
+
+
+def trim_condition(aircraft: Aircraft, cond: TrimCondition, *, guess: TrimResult | None = None,
+                   raise_on_failure=True) -> TrimResult:
+    p = aircraft.params
+    dyn = p[P.dyn_inflow] > 0.5
+    hover = cond.speed_mps < 0.5
+    scale = p[P.mr_radius]
+    if guess is not None:
+        z0 = np.concatenate([guess.controls, [guess.state[S.phi], guess.state[S.theta], guess.state[S.psi]]])
+        z0[6] = _track_of(guess)
+        if dyn:
+            z0 = np.concatenate([z0, guess.state[[S.lam0, S.lam1s, S.lam1c]]])
+    else:
+        z0 = _initial_guess(cond, p, dyn)
+    best = None
+    for method in ("hybr", "lm"):
+        sol = root(_residual, z0, args=(cond, p, dyn, hover, scale), method=method, tol=1e-13)
+        res = float(np.linalg.norm(_residual(sol.x, cond, p, dyn, hover, scale)))
+        if best is None or res < best[1]:
+            best = (sol, res)
+        if res < RESIDUAL_TOL:
+            break
+    sol, res = best
+    x = _state_from(sol.x, cond, p, dyn)
+    x[S.psi] = 0.0
+    xd = np.empty(NX)
+    y = np.empty(NY)
+    evaluate(0.0, x, sol.x[:4], p, xd, y)
+    _fill_engine(x, p, y)
+    ok = bool(res < RESIDUAL_TOL and np.all(np.isfinite(sol.x)))
+    msg = "converged" if ok else f"trim did not converge: scaled residual {res:.2e} (tolerance {RESIDUAL_TOL:g}); {sol.message}"
+    if ok and (abs(sol.x[4]) > math.radians(80) or abs(sol.x[5]) > math.radians(60)):
+        ok, msg = False, "trim converged to an unphysical attitude"
+    result = TrimResult(aircraft.name, cond, x, np.array(sol.x[:4]), y, res, int(getattr(sol, "nfev", 0)), ok, msg, p)
+    if not ok and raise_on_failure:
+        raise TrimError(f"{aircraft.name} at {cond.speed_mps / kt_to_mps(1.0):.1f} kt: {msg}")
+    return result
+
+
+def _track_of(tr: TrimResult) -> float:
+    """Track angle relative to heading, recovered from the earth velocity of a trim state."""
+    from ..core.rhs import rhs
+
+    xd = rhs(0.0, tr.state, tr.controls, tr.params)
+    if math.hypot(xd[S.xe], xd[S.ye]) < 0.5:
+        return 0.0
+    return math.atan2(xd[S.ye], xd[S.xe])
+
+
+def trim_sweep(aircraft: Aircraft, speeds_kt, climb_deg=0.0, turn_rate_deg_s=0.0) -> list[TrimResult]:
+    """Trim over a list of speeds, each from the previous solution (continuation)."""
+    out, prev = [], None
+    for v in speeds_kt:
+        r = trim(aircraft, float(v), climb_deg, turn_rate_deg_s, guess=prev, raise_on_failure=False)
+        if not r.success and prev is not None:
+            r = trim(aircraft, float(v), climb_deg, turn_rate_deg_s, raise_on_failure=False)
+        out.append(r)
+        prev = r if r.success else prev
+    return out
