@@ -1,0 +1,372 @@
+"""Manoeuvre spec files (YAML): pydantic v2 schema, loading, overrides, examples.
+
+Units live in field names (speed_kt, height_m, ..._deg); build_manoeuvre converts to SI
+and radians. Every error is one line: "<file>: <dotted.field>: <message>".
+"""
+from __future__ import annotations
+
+import copy
+import math
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Literal, Optional, Union
+
+import yaml
+from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
+                      field_validator, model_validator)
+
+from ..errors import SpecError
+from ..units import DEG, KT
+from . import library, turns
+
+Pos = Annotated[float, Field(gt=0)]
+Cfg = ConfigDict(extra="forbid", allow_inf_nan=False)
+Constraint = Literal["heading", "sideslip"]
+
+
+class _M(BaseModel):
+    model_config = Cfg
+
+    def duration(self) -> float:
+        return self.duration_s
+
+
+class PopUpSpec(_M):
+    type: Literal["pop-up"]
+    speed_kt: Pos
+    height_m: Pos
+    duration_s: Pos
+
+    def build(self, c):
+        return library.PopUp(self.speed_kt * KT, self.height_m, self.duration_s, constraint=c or "heading")
+
+
+class HurdleHopSpec(_M):
+    type: Literal["hurdle-hop"]
+    speed_kt: Pos
+    height_m: Pos
+    duration_s: Pos
+
+    def build(self, c):
+        return library.HurdleHop(self.speed_kt * KT, self.height_m, self.duration_s, constraint=c or "heading")
+
+
+class LateralRealignmentSpec(_M):
+    type: Literal["lateral-realignment"]
+    speed_kt: Pos
+    offset_m: float = Field(description="lateral offset, positive right")
+    distance_m: Pos
+    duration_s: Optional[Pos] = None  # default distance_m / speed
+
+    def duration(self):
+        return self.duration_s if self.duration_s is not None else self.distance_m / (self.speed_kt * KT)
+
+    def build(self, c):
+        return library.LateralRealignment(self.speed_kt * KT, self.offset_m, self.distance_m,
+                                          self.duration_s, constraint=c or "sideslip")
+
+
+class LevelFlightSpec(_M):
+    type: Literal["level-flight"]
+    speed_kt: Pos
+    duration_s: Pos
+    climb_deg: float = Field(0.0, ge=-30, le=30)
+
+    def build(self, c):
+        return library.LevelFlight(self.speed_kt * KT, self.duration_s, self.climb_deg * DEG,
+                                   constraint=c or "heading")
+
+
+class AccDecSpec(_M):
+    type: Literal["acceleration-deceleration"]
+    speed_kt: Pos
+    speed_change_kt: float
+    duration_s: Pos
+
+    @model_validator(mode="after")
+    def _positive(self):
+        if self.speed_kt + self.speed_change_kt <= 0:
+            raise ValueError("speed_change_kt: speed_kt + speed_change_kt must stay > 0")
+        return self
+
+    def build(self, c):
+        return library.AccelerationDeceleration(self.speed_kt * KT, self.speed_change_kt * KT,
+                                                self.duration_s, constraint=c or "heading")
+
+
+class BobUpSpec(_M):
+    type: Literal["bob-up"]
+    height_m: Pos
+    duration_s: Pos
+    speed_kt: float = Field(0.0, ge=0, le=0, description="a bob-up starts from hover")
+
+    def build(self, c):
+        return library.BobUp(self.height_m, self.duration_s, constraint=c or "heading")
+
+
+class SlalomSpec(_M):
+    type: Literal["slalom"]
+    speed_kt: Pos
+    amplitude_m: Pos
+    duration_s: Pos
+    cycles: int = Field(1, ge=1)
+
+    def build(self, c):
+        return library.Slalom(self.speed_kt * KT, self.amplitude_m, self.duration_s, self.cycles,
+                              constraint=c or "sideslip")
+
+
+class LevelTurnSpec(_M):
+    type: Literal["level-turn"]
+    speed_kt: Pos
+    turn_deg: float = Field(ge=-720, le=720)
+    duration_s: Pos
+    ramp_s: Optional[Pos] = None
+
+    @model_validator(mode="after")
+    def _ramp(self):
+        if self.ramp_s is not None and self.ramp_s > self.duration_s / 2:
+            raise ValueError("ramp_s: must be <= duration_s / 2")
+        return self
+
+    def build(self, c):
+        return turns.LevelTurn(self.speed_kt * KT, self.turn_deg * DEG, self.duration_s, self.ramp_s,
+                               constraint=c or "sideslip")
+
+
+class WaypointsSpec(_M):
+    type: Literal["waypoints"]
+    speed_kt: Pos
+    points_m: list[tuple[float, float, float]] = Field(min_length=1)
+    duration_s: Optional[Pos] = None
+
+    def duration(self):
+        return self.build(None).duration_s
+
+    def build(self, c):
+        return turns.Waypoints(self.points_m, self.speed_kt * KT, self.duration_s, constraint=c or "sideslip")
+
+
+ManoeuvreUnion = Annotated[
+    Union[PopUpSpec, HurdleHopSpec, LateralRealignmentSpec, LevelFlightSpec, AccDecSpec, BobUpSpec,
+          SlalomSpec, LevelTurnSpec, WaypointsSpec],
+    Field(discriminator="type"),
+]
+MANOEUVRE_TYPES = ("pop-up", "hurdle-hop", "lateral-realignment", "level-flight",
+                   "acceleration-deceleration", "bob-up", "slalom", "level-turn", "waypoints")
+
+Range = tuple[float, float]
+ControlName = Literal["theta0", "theta1s", "theta1c", "theta0tr"]
+StateName = Literal["phi", "theta", "psi", "p", "q", "r"]
+ModifierName = Literal["speed", "heading", "constraint", "geometry"]
+
+
+def _check_ranges(v):
+    for name, (lo, hi) in v.items():
+        if not lo < hi:
+            raise ValueError(f"{name}: min ({lo}) must be < max ({hi})")
+    return v
+
+
+def _nonzero(values, what):
+    if any(x == 0 for x in values):
+        raise ValueError(f"{what} must be non-zero")
+    return values
+
+
+class SpeedModifier(_M):
+    deltas_kt: list[float] = Field(default_factory=lambda: [-2.5, -5.0, -7.5, -10.0], min_length=1)
+    change_s: Optional[Pos] = None  # default: over the rest of the manoeuvre (eq. 14)
+
+    @field_validator("deltas_kt")
+    @classmethod
+    def check_nonzero(cls, v):
+        return _nonzero(v, "speed deltas")
+
+
+class HeadingModifier(_M):
+    deltas_deg: list[Annotated[float, Field(ge=-90, le=90)]] = Field(
+        default_factory=lambda: [5.0, 10.0, 15.0, -5.0, -10.0, -15.0], min_length=1)
+    change_s: Optional[Pos] = None  # default: over the rest of the manoeuvre (eq. 15)
+
+    @field_validator("deltas_deg")
+    @classmethod
+    def check_nonzero(cls, v):
+        return _nonzero(v, "heading deltas")
+
+
+class ConstraintModifier(_M):
+    pass
+
+
+Factor = Annotated[float, Field(gt=0, le=2)]
+
+
+class GeometryModifier(_M):
+    height_factors: list[Factor] = Field(default_factory=lambda: [0.9, 0.8])
+    offset_factors: list[Factor] = Field(default_factory=lambda: [0.875, 0.75, 0.625])
+    distance_factors: list[Factor] = Field(default_factory=list)
+
+
+class Modifiers(_M):
+    order: list[ModifierName] = Field(default_factory=lambda: ["speed", "heading", "constraint", "geometry"],
+                                      min_length=1)
+    speed: SpeedModifier = Field(default_factory=SpeedModifier)
+    heading: HeadingModifier = Field(default_factory=HeadingModifier)
+    constraint: ConstraintModifier = Field(default_factory=ConstraintModifier)
+    geometry: GeometryModifier = Field(default_factory=GeometryModifier)
+    max_combination: int = Field(2, ge=1)
+    budget: int = Field(60, ge=1)
+
+    @field_validator("order")
+    @classmethod
+    def _unique(cls, v):
+        if len(set(v)) != len(v):
+            raise ValueError("modifier names must be unique")
+        return v
+
+
+class ObstacleEvent(_M):
+    type: Literal["obstacle"]
+    time_s: Pos
+    new_height_m: Pos
+
+
+class ManoeuvreSpec(BaseModel):
+    model_config = Cfg
+    aircraft: str = Field(min_length=1)
+    manoeuvre: ManoeuvreUnion
+    constraint: Optional[Constraint] = None  # None: the manoeuvre's natural constraint
+    time_step_s: float = Field(0.02, gt=0, le=0.5)
+    altitude_m: float = Field(0.0, ge=-500, le=6000)
+    limits_deg: dict[ControlName, Range] = Field(default_factory=dict)
+    state_limits_deg: dict[StateName, Range] = Field(default_factory=dict)  # rates in deg/s
+    horizon_s: Optional[Pos] = None
+    modifiers: Optional[Modifiers] = None
+    events: list[ObstacleEvent] = Field(default_factory=list)
+    _source: str = PrivateAttr("<dict>")
+
+    @field_validator("limits_deg", "state_limits_deg")
+    @classmethod
+    def check_ranges(cls, v):
+        return _check_ranges(v)
+
+    @model_validator(mode="after")
+    def _against_duration(self):
+        try:
+            t_m = self.manoeuvre.duration()
+        except ValueError as exc:
+            raise ValueError(f"manoeuvre: {exc}")
+        if self.horizon_s is not None and self.horizon_s > t_m:
+            raise ValueError(f"horizon_s: {self.horizon_s} s exceeds the manoeuvre duration ({t_m:g} s)")
+        for i, ev in enumerate(self.events):
+            if not ev.time_s < t_m:
+                raise ValueError(f"events.{i}.time_s: {ev.time_s} s is not before the end of the "
+                                 f"manoeuvre ({t_m:g} s)")
+        return self
+
+    @property
+    def source(self):
+        return self._source
+
+    @property
+    def duration_s(self) -> float:
+        return self.manoeuvre.duration()
+
+    def build_manoeuvre(self):
+        """The Manoeuvre (SI, radians) this spec describes."""
+        try:
+            return self.manoeuvre.build(self.constraint)
+        except ValueError as exc:
+            raise SpecError(f"{self._source}: manoeuvre: {exc}") from None
+
+    def with_overrides(self, overrides: dict) -> "ManoeuvreSpec":
+        """New validated spec with dotted paths replaced, e.g. {"manoeuvre.speed_kt": 120}."""
+        d = copy.deepcopy(self.model_dump(mode="python", exclude_unset=True))
+        for path, value in overrides.items():
+            node, keys = d, str(path).split(".")
+            for k in keys[:-1]:
+                k = int(k) if isinstance(node, list) else k
+                if isinstance(node, dict) and node.get(k) is None:
+                    node[k] = {}
+                node = node[k]
+            last = int(keys[-1]) if isinstance(node, list) else keys[-1]
+            node[last] = value
+        return spec_from_dict(d, source=f"{self._source} (overrides)")
+
+
+def _format(exc: ValidationError, source: str) -> str:
+    errs = exc.errors()
+    e = errs[0]
+    loc = [str(x) for x in e["loc"] if x != "[key]"]  # pydantic marks bad dict keys with "[key]"
+    if len(loc) >= 2 and loc[0] == "manoeuvre" and loc[1] in MANOEUVRE_TYPES:
+        del loc[1]  # the union's tag, not a field
+    msg = e["msg"]
+    if e["type"] == "union_tag_invalid":
+        loc, msg = ["manoeuvre", "type"], (f"unknown manoeuvre type {e['ctx']['tag']!r} "
+                                           f"(expected one of {', '.join(MANOEUVRE_TYPES)})")
+    elif e["type"] == "union_tag_not_found":
+        loc, msg = ["manoeuvre", "type"], "missing (one of " + ", ".join(MANOEUVRE_TYPES) + ")"
+    elif e["type"] == "extra_forbidden":
+        msg = "unknown field"
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+        head, sep, rest = msg.partition(": ")
+        if sep and " " not in head:  # a cross-field check names its own field
+            loc, msg = loc + head.split("."), rest
+    line = f"{source}: {'.'.join(loc) or '<top>'}: {msg}"
+    if len(errs) > 1:
+        line += f" (and {len(errs) - 1} more)"
+    return " ".join(line.split())
+
+
+def _nonfinite(obj, path=()):
+    """Dotted path of the first inf/nan (YAML .inf/.nan), checked before pydantic for a clear field."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return ".".join(path) or "<top>"
+    items = obj.items() if isinstance(obj, dict) else enumerate(obj) if isinstance(obj, (list, tuple)) else ()
+    for k, v in items:
+        bad = _nonfinite(v, path + (str(k),))
+        if bad:
+            return bad
+    return None
+
+
+def spec_from_dict(d, source="<dict>") -> ManoeuvreSpec:
+    if not isinstance(d, dict):
+        raise SpecError(f"{source}: <top>: expected a mapping, got {type(d).__name__}")
+    bad = _nonfinite(d)
+    if bad:
+        raise SpecError(f"{source}: {bad}: numbers must be finite")
+    try:
+        spec = ManoeuvreSpec.model_validate(d)
+    except ValidationError as exc:
+        raise SpecError(_format(exc, source)) from None
+    spec._source = source
+    return spec
+
+
+def load_spec(path) -> ManoeuvreSpec:
+    path = Path(path)
+    try:
+        d = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise SpecError(f"{path}: <file>: cannot read ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark else ""
+        raise SpecError(f"{path}: <file>: invalid YAML{where}") from None
+    return spec_from_dict(d, source=str(path))
+
+
+def list_examples() -> list[str]:
+    """Names (file stems) of the shipped example specs."""
+    return sorted(p.name[:-5] for p in resources.files(__package__).joinpath("examples").iterdir()
+                  if p.name.endswith(".yaml"))
+
+
+def example_path(name: str) -> Path:
+    stem = name[:-5] if name.endswith(".yaml") else name
+    if stem not in list_examples():
+        raise SpecError(f"{name}: <example>: unknown example (have: {', '.join(list_examples())})")
+    return Path(str(resources.files(__package__).joinpath("examples", stem + ".yaml")))
