@@ -1,0 +1,308 @@
+"""Manoeuvre library and re-planning: boundary conditions against closed forms,
+derivative consistency, eq. 9 (|vel| == V), replan continuity and nesting."""
+import numpy as np
+import pytest
+
+from risp.manoeuvres import (AccelerationDeceleration, BobUp, HurdleHop, LateralRealignment,
+                             LevelFlight, LevelTurn, PopUp, Slalom, Waypoints, boundary_polynomial,
+                             cubic_transition, poly_derivatives, replan, solve_polynomial)
+from risp.units import KT
+
+
+def state(m, t):
+    return [d[0] for d in m.kinematics(np.array([t]))]
+
+
+def all_manoeuvres():
+    return [
+        PopUp(140 * KT, 35, 5), HurdleHop(80 * KT, 15, 6), LateralRealignment(100 * KT, 40, 255),
+        LevelFlight(80 * KT, 4, climb_rad=0.05), AccelerationDeceleration(80 * KT, 15 * KT, 8),
+        BobUp(10, 5), Slalom(60 * KT, 10, 10, 2), LevelTurn(80 * KT, np.pi / 2, 10),
+        Waypoints([[100, 10, -5], [220, 40, -10]], 50.0),
+    ]
+
+
+# -- polynomials ----------------------------------------------------------------------
+def test_quintic_is_eq8():
+    c = boundary_polynomial(1.0, (0, 0, 0), (1, 0, 0))
+    np.testing.assert_allclose(c, [6, -15, 10, 0, 0, 0], atol=1e-12)
+
+
+def test_septic_closed_form():
+    c = boundary_polynomial(1.0, (0, 0, 0, 0), (1, 0, 0, 0))
+    np.testing.assert_allclose(c, [-20, 70, -84, 35, 0, 0, 0, 0], atol=1e-10)
+
+
+def test_cubic_is_eq14():
+    t_m, v1, v2 = 4.2, 72.0, 70.7
+    s = np.linspace(0, 1, 11)
+    expected = -2 * (v2 - v1) * s**3 + 3 * (v2 - v1) * s**2 + v1
+    np.testing.assert_allclose(np.polyval(cubic_transition(t_m, v1, v2), s * t_m), expected, rtol=1e-13)
+
+
+@pytest.mark.parametrize("t_end,start,end", [
+    (3.7, (1.0, -2.0, 0.5), (-35.0, 0.0, 0.0)),
+    (0.01, (0.2, 3.0, -40.0, 100.0), (5.0, 1.0, 0.0, 0.0)),
+    (120.0, (0.0, 50.0, 0.0, 0.0), (40.0, 0.0, 0.0, 0.0)),
+])
+def test_boundary_conditions(t_end, start, end):
+    c = boundary_polynomial(t_end, start, end)
+    assert len(c) == len(start) + len(end)
+    d0 = poly_derivatives(c, 0.0)
+    d1 = poly_derivatives(c, t_end)
+    for k in range(len(start)):
+        assert d0[k] == pytest.approx(start[k], abs=1e-9 * (1 + abs(start[k])))
+        assert d1[k] == pytest.approx(end[k], abs=1e-7 * max(1, abs(start[0]), abs(end[0])) / t_end**k)
+
+
+def test_eq13_corrected():
+    """Eq. 13's tau^2 coefficient is zddot_dp/2 (the extraction prints zdot_dp/2)."""
+    z, zd, zdd, h, tm = -3.0, -6.0, -4.5, 35.0, 3.2
+    c = boundary_polynomial(tm, (z, zd, zdd), (-h, 0, 0))[::-1]
+    assert c[2] == pytest.approx(zdd / 2)
+    assert c[1] == pytest.approx(zd) and c[0] == pytest.approx(z)
+    # the printed tau^5, tau^4, tau^3 coefficients (eq. 13 with its correct terms)
+    hz = h + z
+    assert c[5] == pytest.approx(-(6 * hz / tm**5 + 3 * zd / tm**4 + zdd / (2 * tm**3)))
+    assert c[4] == pytest.approx(15 * hz / tm**4 + 8 * zd / tm**3 + 3 * zdd / (2 * tm**2))
+    assert c[3] == pytest.approx(-(10 * hz / tm**3 + 6 * zd / tm**2 + 3 * zdd / (2 * tm)))
+
+
+def test_interior_conditions():
+    c = solve_polynomial([(0, 0, 0), (0, 1, 0), (0, 2, 0), (2, 0, -10), (2, 1, 0), (4, 0, 0), (4, 1, 0), (4, 2, 0)])
+    s = np.linspace(0, 1, 9)
+    np.testing.assert_allclose(np.polyval(c, 4 * s), -640 * s**3 * (1 - s) ** 3, atol=1e-9)
+
+
+# -- library --------------------------------------------------------------------------
+def test_popup_closed_form():
+    v, h, tm = 140 * KT, 35.0, 5.0
+    m = PopUp(v, h, tm)
+    t = np.linspace(0, tm, 51)
+    s = t / tm
+    pos, vel, acc, jerk = m.kinematics(t)
+    np.testing.assert_allclose(pos[:, 2], -h * (6 * s**5 - 15 * s**4 + 10 * s**3), atol=1e-10)
+    np.testing.assert_allclose(vel[:, 2], -h * (30 * s**4 - 60 * s**3 + 30 * s**2) / tm, atol=1e-10)
+    np.testing.assert_allclose(acc[:, 2], -h * (120 * s**3 - 180 * s**2 + 60 * s) / tm**2, atol=1e-10)
+    np.testing.assert_allclose(jerk[:, 2], -h * (360 * s**2 - 360 * s + 60) / tm**3, atol=1e-10)
+    np.testing.assert_allclose(pos[:, 1], 0.0)
+    # eq. 9: xdot = sqrt(V^2 - zdot^2) exactly; xe its integral (check against scipy quad)
+    np.testing.assert_allclose(vel[:, 0], np.sqrt(v**2 - vel[:, 2] ** 2), rtol=1e-14)
+    from scipy.integrate import quad
+    zdot = lambda tt: -h * (30 * (tt / tm) ** 4 - 60 * (tt / tm) ** 3 + 30 * (tt / tm) ** 2) / tm
+    x_end = quad(lambda tt: np.sqrt(v**2 - zdot(tt) ** 2), 0, tm, epsabs=1e-12)[0]
+    assert pos[-1, 0] == pytest.approx(x_end, abs=1e-9)
+    assert pos[0, 0] == 0.0
+
+
+@pytest.mark.parametrize("m", all_manoeuvres(), ids=lambda m: type(m).__name__)
+def test_trimmed_start_and_end(m):
+    p0, v0, a0, _ = state(m, 0.0)
+    np.testing.assert_allclose(p0, 0.0, atol=1e-12)
+    assert np.linalg.norm(v0) == pytest.approx(m.initial_speed_mps) and v0[0] >= 0
+    np.testing.assert_allclose(v0[1], 0.0, atol=1e-12)
+    np.testing.assert_allclose(a0, 0.0, atol=1e-9)
+    _, _, a1, _ = state(m, m.duration_s)
+    np.testing.assert_allclose(a1, 0.0, atol=1e-8)
+    assert m.heading([0.0])[0][0] == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("m", all_manoeuvres(), ids=lambda m: type(m).__name__)
+def test_derivatives_consistent(m):
+    """Central differences of pos/vel/acc match vel/acc/jerk (catches sign/scale slips)."""
+    t = np.linspace(0.05, m.duration_s - 0.05, 37)
+    h = 1e-4
+    kp, km = m.kinematics(t + h), m.kinematics(t - h)
+    k0 = m.kinematics(t)
+    for i in range(3):
+        fd = (kp[i] - km[i]) / (2 * h)
+        scale = 1 + np.abs(k0[i + 1]).max()
+        np.testing.assert_allclose(fd, k0[i + 1], atol=2e-5 * scale, err_msg=f"derivative {i}")
+
+
+@pytest.mark.parametrize("m", all_manoeuvres(), ids=lambda m: type(m).__name__)
+def test_speed_is_velocity_norm(m):
+    d = m.sample(0.02)
+    np.testing.assert_allclose(np.linalg.norm(d.vel, axis=1), d.speed, atol=1e-9)
+    assert d.t[0] == 0.0 and d.t[-1] == pytest.approx(m.duration_s)
+    assert d.pos.shape == (len(d.t), 3) and d.psi.shape == d.t.shape
+
+
+def test_lateral_realignment():
+    m = LateralRealignment(100 * KT, 40, 255)
+    assert m.duration_s == pytest.approx(255 / (100 * KT)) and 4.9 < m.duration_s < 5.1
+    p1, v1, a1, j1 = state(m, m.duration_s)
+    assert p1[1] == pytest.approx(40.0) and p1[2] == 0.0
+    np.testing.assert_allclose([v1[1], a1[1], j1[1]], 0.0, atol=1e-9)
+    _, _, _, j0 = state(m, 0.0)
+    assert j0[1] == pytest.approx(0.0, abs=1e-10)
+    s = 0.3
+    assert state(m, s * m.duration_s)[0][1] == pytest.approx(40 * (35 * s**4 - 84 * s**5 + 70 * s**6 - 20 * s**7))
+    assert m.constraint == "sideslip"
+
+
+def test_hurdle_hop_peak():
+    m = HurdleHop(80 * KT, 15, 6)
+    p, v, _, _ = state(m, 3.0)
+    assert p[2] == pytest.approx(-15.0) and v[2] == pytest.approx(0.0, abs=1e-12)
+    p, v, a, _ = state(m, 6.0)
+    np.testing.assert_allclose([p[2], v[2], a[2]], 0.0, atol=1e-9)
+
+
+def test_level_flight_climb_and_bob_up():
+    m = LevelFlight(40.0, 5, climb_rad=0.1)
+    p, v, _, _ = state(m, 5.0)
+    np.testing.assert_allclose(p, [200 * np.cos(0.1), 0, -200 * np.sin(0.1)], atol=1e-9)
+    b = BobUp(12, 4)
+    p, v, _, _ = state(b, 2.0)
+    assert p[0] == 0 and p[2] == pytest.approx(-6.0) and b.speed([2.0])[0] == pytest.approx(abs(v[2]))
+    assert b.initial_speed_mps == 0.0
+
+
+def test_acceleration_deceleration_and_turn():
+    m = AccelerationDeceleration(40.0, 10.0, 8)
+    assert m.speed([4.0])[0] == pytest.approx(50.0) and m.speed([8.0])[0] == pytest.approx(40.0)
+    t = LevelTurn(40.0, np.pi / 2, 10, ramp_s=2)
+    psi, psi_dot = t.heading([10.0])
+    assert psi[0] == pytest.approx(np.pi / 2) and psi_dot[0] == pytest.approx(0.0, abs=1e-12)
+    assert t.heading([5.0])[1][0] == pytest.approx((np.pi / 2) / 8)
+
+
+def test_slalom_and_waypoints():
+    m = Slalom(30.0, 10, 10, cycles=2)
+    y = m.kinematics(np.linspace(0, 10, 4001))[0][:, 1]
+    assert np.max(np.abs(y)) == pytest.approx(10.0, rel=1e-4)
+    w = Waypoints([[100, 10, -5], [220, 40, -10]], 50.0)
+    np.testing.assert_allclose(state(w, w.duration_s)[0], [220, 40, -10], atol=1e-9)
+
+
+def test_too_aggressive_rejected():
+    with pytest.raises(ValueError, match="flight speed"):
+        PopUp(5.0, 35, 5)
+
+
+# -- re-planning ----------------------------------------------------------------------
+def check_continuity(m, r, t_dp):
+    before, at = state(m, t_dp - 1e-9), state(r, t_dp)
+    for k in range(3):
+        np.testing.assert_allclose(at[k], before[k], atol=1e-6, err_msg=f"derivative {k} at t_dp")
+    # the replanned manoeuvre equals m before t_dp
+    t = np.linspace(0, t_dp, 7, endpoint=False)
+    for a, b in zip(m.kinematics(t), r.kinematics(t)):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_replan_popup_speed_eq14():
+    m = PopUp(140 * KT, 35, 5)
+    r = replan(m, 0.8, *state(m, 0.8)[:3], speed_end_mps=137.5 * KT)
+    check_continuity(m, r, 0.8)
+    tau = np.linspace(0, 4.2, 15)
+    s = tau / 4.2
+    dv = (137.5 - 140) * KT
+    np.testing.assert_allclose(r.speed(0.8 + tau), -2 * dv * s**3 + 3 * dv * s**2 + 140 * KT, rtol=1e-12)
+    p, v, a, _ = state(r, 5.0)
+    assert p[2] == pytest.approx(-35.0) and np.hypot(v[0], v[2]) == pytest.approx(137.5 * KT)
+    # z unchanged: the tail quintic through the dp state to -h is the original quintic
+    np.testing.assert_allclose(r.kinematics([3.0])[0][0, 2], m.kinematics([3.0])[0][0, 2], atol=1e-9)
+    d = r.sample(0.02)
+    np.testing.assert_allclose(np.linalg.norm(d.vel, axis=1), d.speed, atol=1e-9)
+
+
+def test_replan_heading_eq15_and_constraint():
+    m = PopUp(60 * KT, 34, 5)
+    r = replan(m, 2.2, *state(m, 2.2)[:3], speed_end_mps=55 * KT, heading_end_rad=np.radians(15))
+    s = np.linspace(0, 1, 9)
+    psi, _ = r.heading(2.2 + 2.8 * s)
+    np.testing.assert_allclose(psi, np.radians(15) * (3 * s**2 - 2 * s**3), atol=1e-12)
+    r2 = replan(m, 2.2, *state(m, 2.2)[:3], constraint="sideslip")
+    assert r2.constraint == "sideslip" and r2.sample(0.1).constraint == "sideslip"
+
+
+def test_replan_height_change_from_untrimmed_state():
+    m = PopUp(120 * KT, 20, 5)
+    pos, vel, acc = state(m, 1.0)[:3]
+    pos, vel, acc = pos + [0.0, 0.3, 0.5], vel + [0.0, 0.2, -0.4], acc + [0.0, 0.1, 0.7]
+    r = replan(m, 1.0, pos, vel, acc, height_m=30)
+    at = state(r, 1.0)
+    np.testing.assert_allclose(at[0], pos, atol=1e-9)
+    np.testing.assert_allclose(at[1], vel, atol=1e-9)  # |vel_dp| becomes the speed: vx continuous
+    np.testing.assert_allclose(at[2], acc, atol=1e-9)  # speed rate from v.a/|v|: ax continuous
+    p, v, a, _ = state(r, 5.0)
+    np.testing.assert_allclose(p[1:], [0.0, -30.0], atol=1e-9)
+    np.testing.assert_allclose([v[1], v[2], a[1], a[2]], 0.0, atol=1e-9)
+    # eq. 13 coefficients: tail z in tau has tau^2 coefficient zddot_dp/2
+    c = r.tail.z_profile.coeffs[::-1]
+    assert c[2] == pytest.approx(acc[2] / 2) and c[1] == pytest.approx(vel[2])
+
+
+def test_replan_lateral_offset():
+    m = LateralRealignment(100 * KT, 40, 255)
+    r = replan(m, 2.2, *state(m, 2.2)[:3], offset_m=30)
+    check_continuity(m, r, 2.2)
+    p, v, a, _ = state(r, m.duration_s)
+    assert p[1] == pytest.approx(30.0)
+    np.testing.assert_allclose([v[1], a[1]], 0.0, atol=1e-8)
+    assert r.duration_s == m.duration_s and r.constraint == "sideslip"
+
+
+def test_nested_replans():
+    m = PopUp(120 * KT, 20, 5)
+    r1 = replan(m, 1.0, *state(m, 1.0)[:3], height_m=30)
+    r2 = replan(r1, 2.0, *state(r1, 2.0)[:3], speed_end_mps=110 * KT, speed_change_s=2.0)
+    r3 = replan(r2, 3.5, *state(r2, 3.5)[:3], heading_end_rad=0.1)
+    check_continuity(r1, r2, 2.0)
+    check_continuity(r2, r3, 3.5)
+    for a, b in zip(r3.kinematics([1.5]), r1.kinematics([1.5])):
+        np.testing.assert_array_equal(a, b)
+    p, v, a, _ = state(r3, 5.0)
+    assert p[2] == pytest.approx(-30.0)
+    assert r3.speed([4.5])[0] == pytest.approx(110 * KT)  # eq. 14 finished at 4.0 s, constant after
+    assert r3.heading([5.0])[0][0] == pytest.approx(0.1)
+    d = r3.sample(0.01)
+    np.testing.assert_allclose(np.linalg.norm(d.vel, axis=1), d.speed, atol=1e-9)
+    assert np.all(np.diff(d.pos[:, 0]) > 0)
+
+
+def test_replan_hurdle_before_and_after_peak():
+    m = HurdleHop(80 * KT, 15, 6)
+    r = replan(m, 1.0, *state(m, 1.0)[:3], height_m=20)
+    check_continuity(m, r, 1.0)
+    p, v, _, _ = state(r, 3.0)
+    assert p[2] == pytest.approx(-20.0) and v[2] == pytest.approx(0.0, abs=1e-9)
+    p, v, a, _ = state(r, 6.0)
+    np.testing.assert_allclose([p[2], v[2], a[2]], 0.0, atol=1e-8)
+    r2 = replan(r, 4.0, *state(r, 4.0)[:3])
+    check_continuity(r, r2, 4.0)
+    np.testing.assert_allclose(state(r2, 6.0)[0][2], 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("m", all_manoeuvres(), ids=lambda m: type(m).__name__)
+def test_replan_every_manoeuvre_continuous(m):
+    t_dp = 0.37 * m.duration_s
+    r = replan(m, t_dp, *state(m, t_dp)[:3])
+    check_continuity(m, r, t_dp)
+    # the task's end state is kept (y, z exactly; xe may differ slightly where a quintic
+    # tail replaces a 7th-order remainder, e.g. the lateral realignment)
+    end_r, end_m = state(r, m.duration_s), state(m, m.duration_s)
+    np.testing.assert_allclose(end_r[0][1:], end_m[0][1:], atol=1e-6)
+    assert end_r[0][0] == pytest.approx(end_m[0][0], rel=2e-3)
+    np.testing.assert_allclose(end_r[2], end_m[2], atol=1e-6)
+    t = np.linspace(t_dp + 0.05, m.duration_s - 0.05, 11)
+    k0, kp, km = r.kinematics(t), r.kinematics(t + 1e-4), r.kinematics(t - 1e-4)
+    for i in range(3):
+        np.testing.assert_allclose((kp[i] - km[i]) / 2e-4, k0[i + 1], atol=2e-5 * (1 + np.abs(k0[i + 1]).max()))
+
+
+def test_replan_distance_modifier():
+    m = LateralRealignment(100 * KT, 40, 255)
+    r = replan(m, 2.0, *state(m, 2.0)[:3], distance_m=260.0)
+    assert state(r, m.duration_s)[0][0] == pytest.approx(260.0, abs=1e-6)
+
+
+def test_replan_rejects_bad_input():
+    m = PopUp(60 * KT, 34, 5)
+    with pytest.raises(ValueError):
+        replan(m, 5.0, *state(m, 4.0)[:3])
+    t = LevelTurn(40.0, 1.0, 10)
+    with pytest.raises(ValueError, match="straight-track"):
+        replan(t, 2.0, *state(t, 2.0)[:3], speed_end_mps=35.0)
