@@ -1,0 +1,151 @@
+"""Manoeuvre spec files: schema errors are one line naming file and field; examples load."""
+import numpy as np
+import pytest
+import yaml
+
+from risp.errors import SpecError
+from risp.manoeuvres import (LateralRealignment, PopUp, example_path, list_examples, load_spec,
+                             spec_from_dict)
+from risp.units import KT
+
+BASE = {"aircraft": "lynx", "manoeuvre": {"type": "pop-up", "speed_kt": 140, "height_m": 35, "duration_s": 5}}
+
+
+def write(tmp_path, d, name="spec.yaml"):
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(d))
+    return p
+
+
+def error_of(tmp_path, d):
+    p = write(tmp_path, d)
+    with pytest.raises(SpecError) as exc:
+        load_spec(p)
+    msg = str(exc.value)
+    assert "\n" not in msg
+    assert msg.startswith(f"{p}: ")
+    return msg
+
+
+def with_(**kw):
+    d = {**BASE, "manoeuvre": dict(BASE["manoeuvre"])}
+    for k, v in kw.items():
+        if k.startswith("m_"):
+            d["manoeuvre"][k[2:]] = v
+        else:
+            d[k] = v
+    return d
+
+
+@pytest.mark.parametrize("d,field,text", [
+    (with_(m_type="loop"), "manoeuvre.type", "unknown manoeuvre type 'loop'"),
+    (with_(m_wind_kt=3), "manoeuvre.wind_kt", "unknown field"),
+    (with_(colour="red"), "colour", "unknown field"),
+    (with_(m_height_m=-35), "manoeuvre.height_m", "greater than 0"),
+    (with_(m_duration_s=-5), "manoeuvre.duration_s", "greater than 0"),
+    (with_(m_duration_s=0), "manoeuvre.duration_s", "greater than 0"),
+    (with_(m_speed_kt=0), "manoeuvre.speed_kt", "greater than 0"),
+    (with_(horizon_s=6), "horizon_s", "exceeds the manoeuvre duration"),
+    (with_(horizon_s=0), "horizon_s", "greater than 0"),
+    (with_(events=[{"type": "obstacle", "time_s": 5.5, "new_height_m": 30}]), "events.0.time_s", "not before the end"),
+    (with_(events=[{"type": "obstacle", "time_s": 1, "new_height_m": -3}]), "events.0.new_height_m", "greater than 0"),
+    (with_(modifiers={"order": []}), "modifiers.order", "at least 1"),
+    (with_(modifiers={"order": ["speed", "wind"]}), "modifiers.order.1", "'speed'"),
+    (with_(modifiers={"order": ["speed", "speed"]}), "modifiers.order", "unique"),
+    (with_(modifiers={"budget": 0}), "modifiers.budget", "greater than or equal to 1"),
+    (with_(modifiers={"max_combination": 0}), "modifiers.max_combination", "greater than or equal to 1"),
+    (with_(modifiers={"wind": {}}), "modifiers.wind", "unknown field"),
+    (with_(modifiers={"speed": {"deltas_kt": [0, -2]}}), "modifiers.speed.deltas_kt", "non-zero"),
+    (with_(limits_deg={"theta0": [20, 5]}), "limits_deg.theta0", "must be < max"),
+    (with_(limits_deg={"theta0": [5, 5]}), "limits_deg.theta0", "must be < max"),
+    (with_(limits_deg={"pedal": [0, 5]}), "limits_deg.pedal", "'theta0'"),
+    (with_(state_limits_deg={"theta": [30, -20]}), "state_limits_deg.theta", "must be < max"),
+    (with_(time_step_s=0), "time_step_s", "greater than 0"),
+    (with_(time_step_s=1.0), "time_step_s", "less than or equal to 0.5"),
+    (with_(constraint="yaw"), "constraint", "'heading'"),
+    (with_(m_speed_kt=float("inf")), "manoeuvre.speed_kt", "finite"),
+    (with_(m_height_m=float("nan")), "manoeuvre.height_m", "finite"),
+    ({"manoeuvre": BASE["manoeuvre"]}, "aircraft", "required"),
+])
+def test_spec_errors(tmp_path, d, field, text):
+    msg = error_of(tmp_path, d)
+    assert f": {field}: " in msg
+    assert text in msg
+
+
+def test_several_errors_counted(tmp_path):
+    msg = error_of(tmp_path, with_(m_height_m=-1, m_duration_s=-1))
+    assert msg.endswith("(and 1 more)")
+
+
+def test_bob_up_speed_zero_only():
+    ok = spec_from_dict({"aircraft": "lynx", "manoeuvre": {"type": "bob-up", "height_m": 10, "duration_s": 5}})
+    assert ok.build_manoeuvre().initial_speed_mps == 0.0
+    with pytest.raises(SpecError, match=r"^x.yaml: manoeuvre.speed_kt: "):
+        spec_from_dict({"aircraft": "lynx", "manoeuvre": {"type": "bob-up", "height_m": 10, "duration_s": 5,
+                                                          "speed_kt": 20}}, source="x.yaml")
+
+
+def test_bad_yaml_and_missing_file(tmp_path):
+    p = tmp_path / "bad.yaml"
+    p.write_text("aircraft: [lynx\n")
+    with pytest.raises(SpecError, match="bad.yaml: <file>: invalid YAML"):
+        load_spec(p)
+    with pytest.raises(SpecError, match="cannot read"):
+        load_spec(tmp_path / "none.yaml")
+
+
+def test_defaults_and_build(tmp_path):
+    s = load_spec(write(tmp_path, BASE))
+    assert s.time_step_s == 0.02 and s.altitude_m == 0.0 and s.horizon_s is None and s.events == []
+    m = s.build_manoeuvre()
+    assert isinstance(m, PopUp) and m.constraint == "heading"
+    assert m.initial_speed_mps == pytest.approx(140 * KT) and m.duration_s == 5.0
+    assert m.kinematics([5.0])[0][0, 2] == pytest.approx(-35.0)
+
+
+def test_all_types_build():
+    specs = [
+        {"type": "hurdle-hop", "speed_kt": 80, "height_m": 15, "duration_s": 6},
+        {"type": "lateral-realignment", "speed_kt": 100, "offset_m": 40, "distance_m": 255},
+        {"type": "level-flight", "speed_kt": 80, "duration_s": 5, "climb_deg": 3},
+        {"type": "acceleration-deceleration", "speed_kt": 80, "speed_change_kt": 20, "duration_s": 8},
+        {"type": "bob-up", "height_m": 10, "duration_s": 5},
+        {"type": "slalom", "speed_kt": 60, "amplitude_m": 10, "duration_s": 10, "cycles": 2},
+        {"type": "level-turn", "speed_kt": 80, "turn_deg": 90, "duration_s": 10},
+        {"type": "waypoints", "speed_kt": 100, "points_m": [[100, 10, -5], [220, 40, -10]]},
+    ]
+    for m in specs:
+        s = spec_from_dict({"aircraft": "lynx", "manoeuvre": m})
+        man = s.build_manoeuvre()
+        assert man.duration_s == pytest.approx(s.duration_s)
+        d = man.sample(s.time_step_s)
+        assert np.all(np.isfinite(d.pos))
+
+
+def test_overrides():
+    s = spec_from_dict(BASE, source="base.yaml")
+    s2 = s.with_overrides({"manoeuvre.speed_kt": 120, "horizon_s": 2, "modifiers.budget": 10})
+    assert s2.manoeuvre.speed_kt == 120 and s2.horizon_s == 2 and s2.modifiers.budget == 10
+    assert s.manoeuvre.speed_kt == 140 and s.horizon_s is None  # original untouched
+    with pytest.raises(SpecError, match=r"base.yaml.*: manoeuvre.height_m: "):
+        s.with_overrides({"manoeuvre.height_m": -1})
+
+
+def test_examples():
+    names = list_examples()
+    for n in ["fig2_popup_140kt", "fig9_obstacle_1s", "fig9_obstacle_2s", "hurdle_hop", "level_flight"]:
+        assert n in names
+    for n in names:
+        s = load_spec(example_path(n))
+        assert s.aircraft == "lynx"
+        s.build_manoeuvre().sample(s.time_step_s)
+    fig7 = load_spec(example_path("fig7_lateral_realignment_prism.yaml"))
+    m = fig7.build_manoeuvre()
+    assert isinstance(m, LateralRealignment) and m.constraint == "sideslip"
+    assert m.duration_s == pytest.approx(5.0, abs=0.1) and fig7.horizon_s == 2
+    fig9 = load_spec(example_path("fig9_obstacle_2s"))
+    assert fig9.events[0].time_s == 2 and fig9.events[0].new_height_m == 30
+    assert load_spec(example_path("fig4_popup_140kt_prism")).horizon_s == 2.5
+    with pytest.raises(SpecError):
+        example_path("nope")
