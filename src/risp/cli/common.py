@@ -1,0 +1,71 @@
+"""Shared pieces of the ``risp`` subcommands: option types, aircraft loading, JSON output."""
+from __future__ import annotations
+
+import json
+import math
+
+import click
+import numpy as np
+
+
+class FiniteFloat(click.ParamType):
+    """A finite float, optionally bounded (min <= value <= max); NaN and inf are rejected."""
+
+    name = "number"
+
+    def __init__(self, min: float | None = None, max: float | None = None):
+        self.min, self.max = min, max
+
+    def convert(self, value, param, ctx):
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if not math.isfinite(v):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        if self.min is not None and v < self.min:
+            self.fail(f"{v:g} is below the minimum {self.min:g}", param, ctx)
+        if self.max is not None and v > self.max:
+            self.fail(f"{v:g} is above the maximum {self.max:g}", param, ctx)
+        return v
+
+
+def aircraft_option(f):
+    return click.option("--aircraft", "aircraft_name", required=True, metavar="NAME",
+                        help="shipped aircraft (see `risp aircraft list`) or path to a YAML file")(f)
+
+
+def flight_options(f):
+    """--altitude-m and --dynamic-inflow, shared by trim, trim-sweep and linearise."""
+    f = click.option("--dynamic-inflow", is_flag=True, help="Pitt-Peters dynamic inflow (default: Glauert uniform)")(f)
+    f = click.option("--altitude-m", type=FiniteFloat(-500.0, 6000.0), default=0.0, show_default=True,
+                     help="ISA altitude")(f)
+    return f
+
+
+def load(name: str, altitude_m: float = 0.0, dynamic_inflow: bool = False, **kw):
+    from ..aircraft import load_aircraft
+
+    return load_aircraft(name, altitude_m=altitude_m, dynamic_inflow=dynamic_inflow, **kw)
+
+
+def plain(obj):
+    """Convert numpy scalars/arrays to plain JSON values; non-finite floats become null."""
+    if isinstance(obj, dict):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return plain(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def echo_json(obj):
+    click.echo(json.dumps(plain(obj), indent=2, allow_nan=False))

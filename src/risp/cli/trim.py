@@ -1,0 +1,180 @@
+"""``risp trim``, ``risp trim-sweep`` and ``risp linearise``."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+
+from ..errors import TrimError
+from ..units import mps_to_kt
+from .common import FiniteFloat, aircraft_option, echo_json, flight_options, load
+
+_SPEED = FiniteFloat(0.0, 250.0)
+_ANGLE = FiniteFloat(-59.0, 59.0)
+_TURN = FiniteFloat(-30.0, 30.0)
+
+
+def condition_options(f):
+    f = click.option("--sideslip-deg", type=_ANGLE, default=0.0, show_default=True, help="sideslip angle")(f)
+    f = click.option("--turn-rate-deg-s", type=_TURN, default=0.0, show_default=True, help="turn rate, + to the right")(f)
+    f = click.option("--climb-deg", type=_ANGLE, default=0.0, show_default=True, help="flight-path angle, + climbing")(f)
+    return f
+
+
+def trim_dict(r, sideslip_deg=0.0, altitude_m=0.0, dynamic_inflow=False) -> dict:
+    d = r.summary()
+    d["sideslip_deg"] = sideslip_deg
+    d["altitude_m"] = altitude_m
+    d["dynamic_inflow"] = bool(dynamic_inflow)
+    d["message"] = r.message
+    return d
+
+
+def _table(d: dict) -> str:
+    rows = [
+        ("condition", f"{d['speed_kt']:.1f} kt, climb {d['climb_deg']:.1f} deg, turn {d['turn_rate_deg_s']:.2f} deg/s, "
+                      f"sideslip {d['sideslip_deg']:.1f} deg, altitude {d['altitude_m']:.0f} m"),
+        ("collective theta0", f"{d['theta0_deg']:8.3f} deg"),
+        ("long. cyclic theta1s", f"{d['theta1s_deg']:8.3f} deg"),
+        ("lat. cyclic theta1c", f"{d['theta1c_deg']:8.3f} deg"),
+        ("tail rotor theta0tr", f"{d['theta0tr_deg']:8.3f} deg"),
+        ("roll attitude phi", f"{d['phi_deg']:8.3f} deg"),
+        ("pitch attitude theta", f"{d['theta_deg']:8.3f} deg"),
+        ("coning beta0", f"{d['beta0_deg']:8.3f} deg"),
+        ("flapping beta1c/beta1s", f"{d['beta1c_deg']:8.3f} / {d['beta1s_deg']:.3f} deg"),
+        ("thrust coefficient CT", f"{d['ct']:8.5f}"),
+        ("power", f"{d['power_kw']:8.1f} kW"),
+        ("converged", f"{d['converged']} (scaled residual {d['residual']:.1e}, {d['iterations']} evaluations)"),
+    ]
+    w = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k:<{w}}  {v}" for k, v in rows)
+
+
+@click.command("trim")
+@aircraft_option
+@click.option("--speed-kt", type=_SPEED, required=True, help="true airspeed")
+@condition_options
+@flight_options
+@click.option("--json", "as_json", is_flag=True, help="one JSON object instead of the table")
+def trim_cmd(aircraft_name, speed_kt, climb_deg, turn_rate_deg_s, sideslip_deg, altitude_m, dynamic_inflow, as_json):
+    """Trim the aircraft in steady flight (level, climbing, turning, sideslipping)."""
+    from ..trim import trim
+
+    ac = load(aircraft_name, altitude_m, dynamic_inflow)
+    r = trim(ac, speed_kt, climb_deg, turn_rate_deg_s, sideslip_deg)
+    d = trim_dict(r, sideslip_deg, altitude_m, dynamic_inflow)
+    if as_json:
+        echo_json(d)
+    else:
+        click.echo(f"{ac.name} trim ({'Pitt-Peters' if dynamic_inflow else 'uniform'} inflow)")
+        click.echo(_table(d))
+
+
+def parse_speeds(text: str) -> list[float]:
+    """'start:stop:step' (stop included) or a comma-separated list, knots."""
+    try:
+        if ":" in text:
+            parts = [float(s) for s in text.split(":")]
+            if len(parts) != 3:
+                raise ValueError
+            start, stop, step = parts
+            if not all(math.isfinite(v) for v in parts) or step <= 0 or stop < start:
+                raise click.BadParameter(f"{text!r}: need start <= stop and step > 0")
+            n = int(math.floor((stop - start) / step + 1e-9)) + 1
+            if n > 1000:
+                raise click.BadParameter(f"{text!r} gives {n} speeds (at most 1000)")
+            speeds = [start + i * step for i in range(n)]
+        else:
+            speeds = [float(s) for s in text.split(",")]
+    except ValueError:
+        raise click.BadParameter(f"{text!r}: expected start:stop:step or v1,v2,... in knots") from None
+    for v in speeds:
+        if not math.isfinite(v) or v < 0 or v > 250:
+            raise click.BadParameter(f"{text!r}: speed {v:g} kt outside 0..250 kt")
+    return speeds
+
+
+def _speeds_cb(ctx, param, value):
+    return parse_speeds(value)
+
+
+def _plot_cb(ctx, param, value):
+    if value is not None and Path(value).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise click.BadParameter(f"{value!r}: the plot file must end in .png, .pdf or .svg")
+    return value
+
+
+def run_trim_sweep(ac, speeds, climb_deg=0.0, csv=None, plot=None):
+    """Trim over speeds; write the table (CSV) and the chart atomically. Returns (results, table)."""
+    from ..io.frames import trim_table, write_csv
+    from ..trim import trim_sweep
+
+    results = trim_sweep(ac, speeds, climb_deg)
+    table = trim_table(results)
+    if csv is not None:
+        write_csv(table, csv)
+    if plot is not None:
+        import matplotlib.pyplot as plt
+
+        from ..plots.trim import plot_trim
+
+        fig = plot_trim(results, plot, limits_deg=ac.limits_deg_dict())
+        plt.close(fig)
+    return results, table
+
+
+@click.command("trim-sweep")
+@aircraft_option
+@click.option("--speeds-kt", required=True, callback=_speeds_cb, metavar="START:STOP:STEP",
+              help="speeds in knots, stop included (or a list v1,v2,...)")
+@click.option("--climb-deg", type=_ANGLE, default=0.0, show_default=True)
+@flight_options
+@click.option("--csv", "csv_path", type=click.Path(dir_okay=False), help="write the table here (CSV)")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), callback=_plot_cb,
+              help="write the trim chart here (.png/.pdf/.svg)")
+def trim_sweep_cmd(aircraft_name, speeds_kt, climb_deg, altitude_m, dynamic_inflow, csv_path, plot_path):
+    """Trim over a range of speeds; table on stdout, optional CSV and chart."""
+    ac = load(aircraft_name, altitude_m, dynamic_inflow)
+    results, table = run_trim_sweep(ac, speeds_kt, climb_deg, csv_path, plot_path)
+    cols = ["speed_kt", "theta0_deg", "theta1s_deg", "theta1c_deg", "theta0tr_deg", "phi_deg", "theta_deg",
+            "power_kw", "converged"]
+    click.echo(table[cols].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    for label, path in (("table", csv_path), ("chart", plot_path)):
+        if path is not None:
+            click.echo(f"{label}: {path}")
+    failed = [r for r in results if not r.success]
+    if failed:
+        speeds = ", ".join(f"{mps_to_kt(r.condition.speed_mps):.1f}" for r in failed)
+        raise TrimError(f"trim did not converge at {len(failed)} of {len(results)} speeds ({speeds} kt); "
+                        "those rows have converged = False")
+
+
+@click.command("linearise")
+@aircraft_option
+@click.option("--speed-kt", type=_SPEED, required=True)
+@condition_options
+@flight_options
+@click.option("--hold-rotorspeed", is_flag=True, help="rotorspeed held at nominal (no engine/governor states)")
+@click.option("--json", "as_json", is_flag=True, help='{"states", "inputs", "A", "B"} (SI units, radians)')
+def linearise_cmd(aircraft_name, speed_kt, climb_deg, turn_rate_deg_s, sideslip_deg, altitude_m, dynamic_inflow,
+                  hold_rotorspeed, as_json):
+    """Linearise about a trim point: xdot = A x + B u (SI units, radians)."""
+    import numpy as np
+
+    from ..trim import linearise, trim
+
+    ac = load(aircraft_name, altitude_m, dynamic_inflow, hold_rotorspeed=hold_rotorspeed)
+    lin = linearise(trim(ac, speed_kt, climb_deg, turn_rate_deg_s, sideslip_deg))
+    if as_json:
+        echo_json(lin.to_dict())
+        return
+    click.echo(f"{ac.name} at {speed_kt:g} kt: states {' '.join(lin.states)}; inputs {' '.join(lin.inputs)}")
+    click.echo("eigenvalues (1/s):")
+    ev = lin.eigenvalues()
+    for e in sorted(ev, key=lambda z: (z.real, z.imag)):
+        if abs(e.imag) < 1e-9:
+            click.echo(f"  {e.real:12.5f}")
+        else:
+            period = 2 * np.pi / abs(e.imag)
+            click.echo(f"  {e.real:12.5f} {e.imag:+12.5f}j   (period {period:.2f} s)")

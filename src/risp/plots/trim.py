@@ -1,0 +1,84 @@
+"""Trim charts: controls and attitudes against flight speed (degrees, knots).
+
+Style of the paper's figures: one small panel per quantity, labelled axes with units, the
+control limits as dashed lines. Uses the Agg backend (no display needed).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from ..core.layout import CONTROL_NAMES  # noqa: E402
+
+_LABELS = {
+    "theta0": r"collective $\theta_0$",
+    "theta1s": r"longitudinal cyclic $\theta_{1s}$",
+    "theta1c": r"lateral cyclic $\theta_{1c}$",
+    "theta0tr": r"tail-rotor collective $\theta_{0T}$",
+    "theta": r"pitch attitude $\theta$",
+    "phi": r"roll attitude $\phi$",
+}
+
+
+def _table(results) -> pd.DataFrame:
+    if isinstance(results, (str, Path)):
+        return pd.read_csv(results)
+    if isinstance(results, pd.DataFrame):
+        return results
+    from ..io.frames import trim_table
+
+    return trim_table(list(results))
+
+
+def _default_limits(df: pd.DataFrame):
+    """Control ranges of the shipped aircraft named in the table, if it is one."""
+    if "aircraft" not in df or df.empty:
+        return None
+    from ..aircraft import list_aircraft, load_aircraft
+
+    name = str(df["aircraft"].iloc[0])
+    if name not in list_aircraft():
+        return None
+    return load_aircraft(name).limits_deg_dict()
+
+
+def plot_trim(results, path=None, *, limits_deg: dict | None = None, title: str | None = None):
+    """Figure of trim controls and attitudes against speed.
+
+    results: a list of TrimResult, a DataFrame of TrimResult.summary() rows, or a CSV path
+    written by ``risp trim-sweep``. limits_deg: {control: [min, max]} drawn dashed (default:
+    the shipped aircraft's ranges when the table names one). Saves to ``path`` atomically when
+    given. Returns the matplotlib Figure.
+    """
+    df = _table(results)
+    if "converged" in df:
+        df = df[df["converged"].astype(bool)]
+    if limits_deg is None:
+        limits_deg = _default_limits(df)
+    names = list(CONTROL_NAMES) + ["theta", "phi"]
+    fig, axes = plt.subplots(3, 2, figsize=(8.0, 8.0), sharex=True, constrained_layout=True)
+    for ax, name in zip(axes.flat, names):
+        ax.plot(df["speed_kt"], df[f"{name}_deg"], "k-", lw=1.5, marker="o", ms=3)
+        if limits_deg and name in limits_deg:
+            for v in limits_deg[name]:
+                ax.axhline(v, color="0.3", ls="--", lw=1.0)
+        ax.set_ylabel(f"{_LABELS[name]} (deg)")
+        ax.grid(True, color="0.9", lw=0.6)
+        for side in ("top", "right"):
+            ax.spines[side].set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("airspeed (kt)")
+    if title is None and "aircraft" in df and not df.empty:
+        title = f"{df['aircraft'].iloc[0]}: trim in level flight"
+    if title:
+        fig.suptitle(title)
+    if path is not None:
+        from ..io.frames import write_atomic
+
+        write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=120, format=Path(path).suffix.lstrip(".") or "png"))
+    return fig
