@@ -30,6 +30,7 @@ class TrimCondition:
     turn_rate_radps: float = 0.0  # + turning right
     sideslip_rad: float = 0.0
     altitude_m: float = 0.0
+    track_fixed: bool = False  # track along the heading (sideslip free) instead of prescribed sideslip
 
 
 @dataclass
@@ -113,7 +114,7 @@ def _residual(z, cond, p, dyn, hover, scale):
     g = p[P.gravity]
     r = [xd[S.u] / g, xd[S.v] / g, xd[S.w] / g,
          xd[S.p] * scale / g, xd[S.q] * scale / g, xd[S.r] * scale / g]
-    r.append(z[6] if hover else (x[S.v] - cond.speed_mps * math.sin(cond.sideslip_rad)) / cond.speed_mps)
+    r.append(z[6] if (hover or cond.track_fixed) else (x[S.v] - cond.speed_mps * math.sin(cond.sideslip_rad)) / cond.speed_mps)
     if dyn:
         om = p[P.mr_omega_nom]
         r += [xd[S.lam0] / om, xd[S.lam1s] / om, xd[S.lam1c] / om]
