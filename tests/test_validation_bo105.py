@@ -1,0 +1,141 @@
+"""Validation against Bo105 flight-test trim (Padfield, Helicopter Flight Dynamics, Figs 4.10 and 4.6a,
+digitised in shared/reference/data/bo105-flight-test-trim.csv).
+
+One test per quantity, one case per data point from hover to the 100 kt end of the charts. The
+model is the generic Helisim-class model with the Bo105 data set and Pitt-Peters dynamic inflow
+(its longitudinal inflow gradient gives the lateral-cyclic hump in transition). Points the model
+cannot meet within the stated tolerance are strict xfails with the physical reason.
+"""
+import csv
+from pathlib import Path
+
+import pytest
+
+REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
+DATA = REFERENCE / "data" / "bo105-flight-test-trim.csv"
+# The highest digitised points of each chart lie between 100 and 105 kt: the charts' 100 kt end.
+V_MAX_KT = 105.0
+POWER_MIN_KT = 20.0  # below 20 kt the power of the data set is not compared (wake/ground effects)
+
+# quantity in the CSV -> (TrimResult.summary() key, tolerance, relative?)
+QUANTITIES = {
+    "theta0": ("theta0_deg", 1.5, False),
+    "t1S": ("theta1s_deg", 1.5, False),
+    "t1C": ("theta1c_deg", 2.5, False),
+    "t0T": ("theta0tr_deg", 3.0, False),
+    "The": ("theta_deg", 2.0, False),
+    "Power": ("power_kw", 0.15, True),
+}
+
+HIGH_SPEED_POWER = ("the model's power is below flight test at high speed: the data set's fuselage drag "
+                    "polynomial (about 1 m^2) with no hub/rotor-head drag, and no transmission or "
+                    "accessory losses in the model")
+TAIL_ROTOR_TRANSITION = ("flight test drops the tail-rotor pitch much faster through transition (20-40 kt) "
+                         "than the model: no main-rotor wake / tail-rotor / fin interaction in the model, and "
+                         "the Bo105 tail-rotor delta3, Lock number and drag are assumed (Lynx) values")
+HIGH_SPEED_COLLECTIVE = ("the model's collective is low at the 100 kt end for the same reason as its power: "
+                         "too little parasite drag (fuselage polynomial, no hub drag) to be overcome by the rotor")
+
+HIGH_SPEED_CYCLIC = ("the model needs less forward cyclic at the 100 kt end: with too little parasite drag "
+                     "(fuselage polynomial, no hub drag) the disc need not tilt as far forward")
+
+# (quantity, speed rounded to 0.1 kt) -> reason for a strict xfail
+EXPECTED_FAILURES = {
+    ("theta0", 100.2): HIGH_SPEED_COLLECTIVE,
+    ("t1S", 104.9): HIGH_SPEED_CYCLIC,
+    ("t0T", 22.5): TAIL_ROTOR_TRANSITION,
+    ("t0T", 31.0): TAIL_ROTOR_TRANSITION,
+    ("t0T", 39.6): TAIL_ROTOR_TRANSITION,
+    ("Power", 58.9): HIGH_SPEED_POWER,
+    ("Power", 68.7): HIGH_SPEED_POWER,
+    ("Power", 77.9): HIGH_SPEED_POWER,
+    ("Power", 99.2): HIGH_SPEED_POWER,
+}
+
+
+def _points():
+    if not DATA.is_file():
+        return []
+    with DATA.open() as f:
+        rows = [(r["quantity"], float(r["V_kn"]), float(r["value"])) for r in csv.DictReader(f)]
+    return [(q, v, val) for q, v, val in rows
+            if q in QUANTITIES and v <= V_MAX_KT and (q != "Power" or v > POWER_MIN_KT)]
+
+
+POINTS = _points()
+
+
+def _params(quantity):
+    out = []
+    for q, v, val in POINTS:
+        if q != quantity:
+            continue
+        reason = EXPECTED_FAILURES.get((q, round(v, 1)))
+        marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
+        out.append(pytest.param(v, val, marks=marks, id=f"{v:.1f}kt"))
+    return out or [pytest.param(0.0, 0.0, marks=pytest.mark.skip(reason=f"flight-test data not found at {DATA}"))]
+
+
+@pytest.fixture(scope="module")
+def model():
+    """Bo105 trim at every data speed (one continuation sweep), keyed by the speed."""
+    if not DATA.is_file():
+        pytest.skip(f"flight-test data not found at {DATA}")
+    from risp.aircraft import load_aircraft
+    from risp.trim import trim_sweep
+
+    speeds = sorted({v for _, v, _ in POINTS})
+    results = trim_sweep(load_aircraft("bo105", dynamic_inflow=True), speeds)
+    assert all(r.success for r in results), [r.message for r in results if not r.success]
+    return {v: r.summary() for v, r in zip(speeds, results)}
+
+
+def _check(model, quantity, speed_kt, measured):
+    key, tol, relative = QUANTITIES[quantity]
+    predicted = model[speed_kt][key]
+    if relative:
+        err = (predicted - measured) / measured
+        assert abs(err) <= tol, f"{quantity} at {speed_kt:.1f} kt: model {predicted:.1f} vs test {measured:.1f} ({100 * err:+.1f} %)"
+    else:
+        err = predicted - measured
+        assert abs(err) <= tol, f"{quantity} at {speed_kt:.1f} kt: model {predicted:.2f} vs test {measured:.2f} deg ({err:+.2f})"
+
+
+@pytest.mark.parametrize("speed_kt, measured", _params("theta0"))
+def test_collective(model, speed_kt, measured):
+    _check(model, "theta0", speed_kt, measured)
+
+
+@pytest.mark.parametrize("speed_kt, measured", _params("t1S"))
+def test_longitudinal_cyclic(model, speed_kt, measured):
+    _check(model, "t1S", speed_kt, measured)
+
+
+@pytest.mark.parametrize("speed_kt, measured", _params("t1C"))
+def test_lateral_cyclic(model, speed_kt, measured):
+    _check(model, "t1C", speed_kt, measured)
+
+
+@pytest.mark.parametrize("speed_kt, measured", _params("t0T"))
+def test_tail_rotor_collective(model, speed_kt, measured):
+    _check(model, "t0T", speed_kt, measured)
+
+
+@pytest.mark.parametrize("speed_kt, measured", _params("The"))
+def test_pitch_attitude(model, speed_kt, measured):
+    _check(model, "The", speed_kt, measured)
+
+
+@pytest.mark.parametrize("speed_kt, measured", _params("Power"))
+def test_power(model, speed_kt, measured):
+    _check(model, "Power", speed_kt, measured)
+
+
+def test_lateral_cyclic_hump_in_transition(model):
+    """The flight test's lateral cyclic peaks in transition (20-35 kt) above its hover and 100 kt values;
+    the Pitt-Peters inflow gradient must reproduce that hump."""
+    t1c = {v: model[v]["theta1c_deg"] for q, v, _ in POINTS if q == "t1C"}
+    hover = t1c[min(t1c)]
+    peak_v = max(t1c, key=t1c.get)
+    assert 15.0 <= peak_v <= 45.0
+    assert t1c[peak_v] > hover + 1.0 and t1c[peak_v] > t1c[max(t1c)] + 0.5
