@@ -220,3 +220,31 @@ def test_sigkill_then_resume_records_every_case_once(tmp_path):
     df = read_results(out)
     assert sorted(df.case_id) == sorted(c.case_id for c in sw.cases) and (df.status != "error").all()
     assert not list((out / "timehistories").glob(".*.tmp"))  # a temp file may survive only the killed write
+
+
+def test_ctrl_c_stops_cleanly_and_keeps_finished(tmp_path):
+    out = tmp_path / "o"
+    (tmp_path / "go.py").write_text(textwrap.dedent(f"""
+        from risp.sweep import sweep_from_dict, run_sweep
+        from risp.sweep.cases import dummy_case
+        if __name__ == "__main__":
+            sw = sweep_from_dict({{"base": {{**{BASE!r}, "dummy_work": 3}}, "grid": {small_grid(30)!r}}})
+            r = run_sweep(sw, {str(out)!r}, dummy_case, workers=2, progress=False)
+            print("REPORT", r.ran, r.interrupted)
+    """))
+    proc = subprocess.Popen([sys.executable, str(tmp_path / "go.py")], start_new_session=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and proc.poll() is None:
+        try:
+            if n_rows(out)[0] >= 5:
+                break
+        except sqlite3.OperationalError:
+            pass
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: parent and workers
+    stdout, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 0, stderr
+    ran, interrupted = next(l for l in stdout.splitlines() if l.startswith("REPORT")).split()[1:]
+    assert interrupted == "True" and "Traceback" not in stderr
+    assert n_rows(out) == (int(ran), int(ran)) and len(read_results(out)) == int(ran) < 90

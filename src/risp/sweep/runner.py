@@ -9,7 +9,9 @@ from __future__ import annotations
 import functools
 import multiprocessing
 import os
+import signal
 import socket
+import sys
 import time
 from urllib.parse import urlsplit
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -112,12 +114,32 @@ def _run_inprocess(pending, case_fn, record) -> None:
         record(case, execute_case(case_fn, case))
 
 
+def _ignore_sigint() -> None:
+    # Ctrl-C goes to the whole process group; only the parent decides what stops, so a worker
+    # never dies between cases (which would break the pool and lose its running case)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _run_pool(pending, case_fn, record, workers: int) -> None:
     # forkserver: workers are not forked from a parent that may hold threads (tqdm, Dask)
     ctx = multiprocessing.get_context("forkserver" if os.name == "posix" else "spawn")
+    if os.name == "posix":  # workers start with the imports done: faster, and a tiny window before
+        ctx.set_forkserver_preload(["risp.sweep.runner"])  # _ignore_sigint (no effect once running)
     todo = iter(pending)
     running: dict = {}
-    ex = ProcessPoolExecutor(workers, mp_context=ctx)
+    ex = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_ignore_sigint)
+
+    def collect(f):
+        case = running.pop(f)
+        try:
+            rec = f.result()
+        except BrokenProcessPool:
+            raise SweepError("a worker process died (out of memory or crash in the case); "
+                             "finished cases are kept, run again to resume") from None
+        except Exception as e:  # e.g. the result could not be pickled
+            rec = {"status": "error", "reason": "worker", "error": _one_line(e)}
+        record(case, rec)
+
     try:
         while True:
             # bounded window: memory stays flat for big sweeps and Ctrl-C has little to cancel
@@ -125,25 +147,22 @@ def _run_pool(pending, case_fn, record, workers: int) -> None:
                 running[ex.submit(execute_case, case_fn, case)] = case
             if not running:
                 break
-            done, _ = wait(running, return_when=FIRST_COMPLETED)
-            for f in done:
-                case = running.pop(f)
-                try:
-                    rec = f.result()
-                except BrokenProcessPool:
-                    raise SweepError("a worker process died (out of memory or crash in the case); "
-                                     "finished cases are kept, run again to resume") from None
-                except Exception as e:  # e.g. the result could not be pickled
-                    rec = {"status": "error", "reason": "worker", "error": _one_line(e)}
-                record(case, rec)
+            for f in wait(running, return_when=FIRST_COMPLETED)[0]:
+                collect(f)
     except KeyboardInterrupt:
-        for f in running:
-            f.cancel()  # stop submitting; cases already running finish (or die with SIGINT)
-        for f in [f for f in running if not f.cancelled()]:
-            try:
-                record(running[f], f.result())
-            except BaseException:
-                pass  # interrupted in the worker: not finished, it reruns on resume
+        for f in [f for f in running if f.cancel()]:  # stop submitting
+            running.pop(f)
+        try:  # cases already running are kept: at most `workers` of them
+            print(f"interrupted: finishing {len(running)} running case(s); Ctrl-C again to drop them",
+                  file=sys.stderr)
+            for f in list(running):
+                f.exception()
+                collect(f)
+        except SweepError:
+            pass  # a worker hit by the Ctrl-C while starting: its cases just rerun on resume
+        except KeyboardInterrupt:
+            for p in list(getattr(ex, "_processes", {}).values()):  # no public terminate before 3.14
+                p.terminate()
         raise
     finally:
         ex.shutdown(wait=True, cancel_futures=True)
@@ -217,7 +236,7 @@ def run_sweep(sweep: Sweep, out_dir, case_fn, workers: int | None = None, schedu
                     _run_pool(pending, case_fn, record, min(workers, len(pending)))
             except KeyboardInterrupt:
                 interrupted = True
-                bar.write("interrupted: finished cases are stored; run again to resume")
+                bar.write("interrupted: finished cases are stored; run again to resume", file=sys.stderr)
         results = store.write_results()
     finally:
         store.close()
