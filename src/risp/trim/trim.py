@@ -175,7 +175,7 @@ def trim_condition(aircraft: Aircraft, cond: TrimCondition, *, guess: TrimResult
     evaluate(0.0, x, sol.x[:4], p, xd, y)
     _fill_engine(x, p, y)
     ok = bool(res < RESIDUAL_TOL and np.all(np.isfinite(sol.x)))
-    msg = "converged" if ok else f"trim did not converge: scaled residual {res:.2e} (tolerance {RESIDUAL_TOL:g}); {sol.message}"
+    msg = "converged" if ok else f"trim did not converge: scaled residual {res:.2e} (tolerance {RESIDUAL_TOL:g}); {' '.join(str(sol.message).split())}"
     if ok and (abs(sol.x[4]) > math.radians(80) or abs(sol.x[5]) > math.radians(60)):
         ok, msg = False, "trim converged to an unphysical attitude"
     result = TrimResult(aircraft.name, cond, x, np.array(sol.x[:4]), y, res, int(getattr(sol, "nfev", 0)), ok, msg, p)
