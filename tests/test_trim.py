@@ -1,0 +1,157 @@
+"""Trim: convergence over the envelope, manoeuvring trims, failure reporting, and checks against
+independent closed forms (hover blade-element momentum theory) and basic flight mechanics."""
+import math
+
+import numpy as np
+import pytest
+
+from risp.aircraft import load_aircraft
+from risp.core.layout import NX, S, U, Y
+from risp.core.params import P
+from risp.core.rhs import outputs
+from risp.errors import TrimError
+from risp.trim import trim, trim_sweep
+from risp.units import kt_to_mps
+
+SPEEDS_KT = list(range(0, 161, 20))
+
+
+@pytest.mark.parametrize("name", ["lynx", "bo105", "puma"])
+def test_level_trim_residual_over_envelope(name):
+    results = trim_sweep(load_aircraft(name), SPEEDS_KT)
+    for v, r in zip(SPEEDS_KT, results):
+        assert r.success, f"{name} at {v} kt: {r.message}"
+        assert r.residual < 1e-8, f"{name} at {v} kt: residual {r.residual:.2e}"
+        assert abs(r.summary()["speed_kt"] - v) < 1e-9
+
+
+def test_level_trim_with_dynamic_inflow_matches_uniform_in_collective():
+    """Pitt-Peters trim converges too; its uniform component gives nearly the same collective."""
+    for v in (0.0, 80.0):
+        a = trim(load_aircraft("lynx"), v)
+        b = trim(load_aircraft("lynx", dynamic_inflow=True), v)
+        assert b.residual < 1e-8
+        assert abs(a.control_deg("theta0") - b.control_deg("theta0")) < 0.5
+
+
+@pytest.fixture(scope="module")
+def lynx():
+    return load_aircraft("lynx")
+
+
+@pytest.fixture(scope="module")
+def level80(lynx):
+    return trim(lynx, 80.0)
+
+
+def test_climb_and_descent(lynx, level80):
+    climb = trim(lynx, 80.0, climb_deg=5.0)
+    descent = trim(lynx, 80.0, climb_deg=-5.0)
+    for r in (climb, descent):
+        assert r.success and r.residual < 1e-8
+    # climbing needs more collective and power than level flight, descending less
+    assert climb.control_deg("theta0") > level80.control_deg("theta0") > descent.control_deg("theta0")
+    dp = climb.summary()["power_kw"] - level80.summary()["power_kw"]
+    # the extra power is at least the rate of change of potential energy, W V sin(gamma) (less than twice it)
+    w_vsin = lynx.config.mass_kg * 9.80665 * kt_to_mps(80.0) * math.sin(math.radians(5.0)) / 1e3
+    assert 0.8 * w_vsin < dp < 2.0 * w_vsin
+
+
+def test_turn_bank_angle(lynx):
+    """A coordinated level turn: tan(phi) ~ V * turn rate / g (right turn, right wing down)."""
+    rate = 3.0
+    r = trim(lynx, 80.0, turn_rate_deg_s=rate)
+    assert r.success and r.residual < 1e-8
+    expected = math.degrees(math.atan(kt_to_mps(80.0) * math.radians(rate) / 9.80665))
+    assert abs(r.summary()["phi_deg"] - expected) < 2.0, (r.summary()["phi_deg"], expected)
+    assert r.state[S.r] > 0
+
+
+def test_sideslip(lynx):
+    r = trim(lynx, 60.0, sideslip_deg=5.0)
+    assert r.success and r.residual < 1e-8
+    V = kt_to_mps(60.0)
+    assert abs(r.state[S.v] - V * math.sin(math.radians(5.0))) < 1e-6
+    assert abs(np.linalg.norm(r.state[[S.u, S.v, S.w]]) - V) < 1e-6
+
+
+def test_impossible_trim_raises_with_reason(lynx):
+    with pytest.raises(TrimError) as err:
+        trim(lynx, 400.0)
+    msg = str(err.value)
+    assert "400" in msg and ("did not converge" in msg or "unphysical" in msg)
+    assert "\n" not in msg
+
+
+def test_invalid_conditions_raise(lynx):
+    with pytest.raises(TrimError):
+        trim(lynx, -5.0)
+    with pytest.raises(TrimError):
+        trim(lynx, float("nan"))
+
+
+@pytest.mark.parametrize("name, sign", [("lynx", -1), ("bo105", -1), ("puma", +1)])
+def test_hover_roll_attitude_against_tail_rotor_side_force(name, sign):
+    """Anticlockwise rotor: the tail rotor pushes to starboard, so the disc tilts to port and the
+    aircraft hovers rolled to port (phi < 0). A clockwise rotor (Puma) is the mirror image."""
+    r = trim(load_aircraft(name), 0.0)
+    assert r.outputs[Y.thrust_tr] > 0  # anti-torque thrust, along the tail rotor's own axis
+    assert sign * r.state[S.phi] > math.radians(0.5)
+    assert sign * r.control_deg("theta1c") > -2.0  # lateral cyclic with the side force, not against it
+
+
+def _hover_outputs(ac, theta0):
+    x = np.zeros(NX)
+    x[S.omega] = ac.params[P.mr_omega_nom]
+    u = np.zeros(4)
+    u[U.theta0] = theta0
+    u[U.theta1s] = math.radians(1.0)  # cyclic must not change hover thrust or coning
+    u[U.theta1c] = math.radians(-0.5)
+    u[U.theta0tr] = math.radians(8.0)
+    return outputs(0.0, x, u, ac.params)
+
+
+@pytest.mark.parametrize("name", ["lynx", "bo105", "puma"])
+@pytest.mark.parametrize("theta0_deg", [9.0, 12.0, 15.0])
+def test_hover_thrust_and_coning_closed_form(name, theta0_deg):
+    """mu = 0, uniform inflow: CT = (a0 s/2)(theta0/3 + twist/4 - lambda/2) and
+    beta0 = gamma/(8 lambda_beta^2) (theta0 + 0.8 twist - 4/3 lambda), from the configuration data."""
+    ac = load_aircraft(name)
+    mr = ac.config.main_rotor
+    th0 = math.radians(theta0_deg)
+    y = _hover_outputs(ac, th0)
+    lam = y[Y.lam0]
+    s = mr.blades * mr.chord_m / (math.pi * mr.radius_m)
+    ct = 0.5 * mr.lift_slope_per_rad * s * (th0 / 3 + mr.twist_rad / 4 - lam / 2)
+    assert y[Y.ct] == pytest.approx(ct, rel=1e-9)
+    rho = 1.225  # ISA sea level
+    gamma = rho * mr.lift_slope_per_rad * mr.chord_m * mr.radius_m ** 4 / mr.flap_inertia_kgm2
+    lb2 = 1 + mr.hub_stiffness_nm_per_rad / (mr.flap_inertia_kgm2 * mr.omega_radps ** 2)
+    beta0 = gamma / (8 * lb2) * (th0 + 0.8 * mr.twist_rad - 4 / 3 * lam)
+    assert y[Y.beta0] == pytest.approx(beta0, rel=1e-6)
+    # Glauert momentum theory in hover: lambda = sqrt(CT / 2)
+    assert lam == pytest.approx(math.sqrt(y[Y.ct] / 2), rel=1e-9)
+    assert y[Y.mu] == 0.0
+
+
+def test_lynx_lock_number_matches_data_sheet():
+    """Derived Lock number and flap frequency ratio against Padfield's tabulated 7.12 and 1.193."""
+    mr = load_aircraft("lynx").config.main_rotor
+    gamma = 1.225 * mr.lift_slope_per_rad * mr.chord_m * mr.radius_m ** 4 / mr.flap_inertia_kgm2
+    lb2 = 1 + mr.hub_stiffness_nm_per_rad / (mr.flap_inertia_kgm2 * mr.omega_radps ** 2)
+    assert gamma == pytest.approx(7.12, abs=0.02)
+    assert lb2 == pytest.approx(1.193, abs=0.002)
+
+
+def test_hover_trim_balances_weight(lynx):
+    """In hover, thrust ~ weight plus the fuselage download (a few per cent), never less."""
+    r = trim(lynx, 0.0)
+    w = lynx.config.mass_kg * 9.80665
+    ratio = r.outputs[Y.thrust_mr] / w
+    assert 1.0 < ratio < 1.08
+
+
+def test_trim_at_altitude_needs_more_collective():
+    lo = trim(load_aircraft("lynx"), 0.0)
+    hi = trim(load_aircraft("lynx", altitude_m=2000.0), 0.0)
+    assert hi.control_deg("theta0") > lo.control_deg("theta0") + 0.5
