@@ -1,14 +1,23 @@
 """Case runners: case_fn(case) -> record dict (kb_schema columns, optional 'timehistory' DataFrame).
 
-`run_case` (inverse / PRISM) will be added here by the inverse/predictive work. `dummy_case`
-is a deterministic stand-in with a small CPU load, for tests and benchmarks of the engine.
+`run_case` runs a real case (conventional inverse simulation, or PRISM when
+risp.predictive.prism exists); `validate_spec` checks each expanded spec for the sweep
+file loader. `dummy_case` is a deterministic stand-in with a small CPU load, for tests and
+benchmarks of the engine.
 """
 from __future__ import annotations
+
+import functools
+import math
+import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from risp.errors import RispError, SpecError
 from risp.io.kb_schema import CONTROLS
+from risp.sweep.spec import canonical_json
 
 # assumed control ranges (deg) for the percentages; the real runner takes them from the aircraft
 _RANGES_DEG = {"theta0": (0.0, 20.0), "theta1s": (-10.0, 15.0), "theta1c": (-8.0, 8.0), "theta0tr": (-10.0, 20.0)}
@@ -17,7 +26,7 @@ _RANGES_DEG = {"theta0": (0.0, 20.0), "theta1s": (-10.0, 15.0), "theta1c": (-8.0
 def dummy_case(case) -> dict:
     """Fake pop-up-like control histories from speed/height/duration; raises on speed_kt <= 0.
 
-    spec key `dummy_work` (default 1) scales the CPU load (about 10 ms per unit).
+    spec key `dummy_work` (default 1) scales the CPU load (about 1.5-2 ms per unit on a laptop core).
     """
     spec = case.spec_dict
     m = spec.get("manoeuvre", {})
@@ -58,3 +67,143 @@ def dummy_case(case) -> dict:
     rec["inverse_runs"] = 1
     rec["timehistory"] = pd.DataFrame({"t": t, **{f"{c}_deg": u[c] for c in CONTROLS}})
     return rec
+
+
+# --- real cases ----------------------------------------------------------------------------
+
+def validate_spec(spec: dict) -> dict:
+    """`validate` for sweep expansion: each case's spec must be a valid manoeuvre spec.
+
+    Raises SpecError (one line, naming the field) on an unknown field or a bad value; the
+    dict is returned unchanged so case ids hash what the user wrote.
+    """
+    from risp.manoeuvres import spec_from_dict
+
+    spec_from_dict(spec, source="case")
+    return spec
+
+
+@functools.lru_cache(maxsize=16)
+def _aircraft(name: str, altitude_m: float, mtime: float | None):
+    from risp.aircraft import load_aircraft
+
+    return load_aircraft(name, altitude_m=altitude_m)
+
+
+def _load_aircraft(name: str, altitude_m: float):
+    """Cached per worker process (loading and packing costs about as much as a small case)."""
+    p = Path(name)
+    mtime = p.stat().st_mtime if p.suffix in (".yaml", ".yml") and p.exists() else None
+    return _aircraft(name, float(altitude_m), mtime)
+
+
+def _limits_rad(aircraft, spec) -> dict:
+    lim = aircraft.limits_rad()
+    out = {c: (float(lim[i, 0]), float(lim[i, 1])) for i, c in enumerate(CONTROLS)}
+    for name, (lo, hi) in {**spec.limits_deg, **spec.state_limits_deg}.items():
+        out[name] = (math.radians(lo), math.radians(hi))
+    return out
+
+
+def _identity(case, spec, constraint=None) -> dict:
+    m = spec.manoeuvre
+    return {
+        "aircraft": spec.aircraft, "type": m.type, "method": case.method,
+        **{k: (float(getattr(m, k)) if getattr(m, k, None) is not None else None)
+           for k in ("speed_kt", "height_m", "offset_m", "distance_m")},
+        "duration_s": float(spec.duration_s),  # derived when the spec leaves it out (distance / speed)
+        "constraint_": constraint or spec.constraint,  # the manoeuvre's natural one if not given
+        "horizon_s": spec.horizon_s,
+        "params_json": canonical_json(case.spec_dict),
+    }
+
+
+def _limit_columns(reports) -> dict:
+    rec = {}
+    by_name = {r.name: r for r in reports}
+    for c in CONTROLS:
+        r = by_name.get(c)
+        if r is None:
+            continue
+        rec.update({f"min_{c}_deg": r.low_deg, f"max_{c}_deg": r.high_deg, f"min_{c}_pct": r.low_pct,
+                    f"max_{c}_pct": r.high_pct, f"first_breach_{c}_s": r.first_breach_s})
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in rec.items()}
+
+
+def _prism_strategy(res) -> str | None:
+    """The accepted strategy as text: 'abort', the strategies of the decision points, or None."""
+    if res.status == "aborted":
+        return "abort"
+    s = getattr(res, "strategy", None)
+    if s:
+        return str(s)
+    parts = []
+    for dp in getattr(res, "decision_points", None) or ():
+        for attr in ("strategy", "description", "accepted"):
+            v = getattr(dp, attr, None) if not isinstance(dp, dict) else dp.get(attr)
+            if v:
+                parts.append(v.describe() if hasattr(v, "describe") and not isinstance(v, str) else str(v))
+                break
+    return "; ".join(parts) or None
+
+
+def _run_inverse(spec, manoeuvre):
+    from risp.inverse import IntegrationMethod, inverse_simulate
+
+    ac = _load_aircraft(spec.aircraft, spec.altitude_m)
+    r = inverse_simulate(ac, manoeuvre, IntegrationMethod(time_step_s=spec.time_step_s),
+                         limits_rad=_limits_rad(ac, spec))
+    return r, {"status": r.status, "reason": r.reason, "strategy": None, "inverse_runs": 1}
+
+
+def _run_prism(spec, manoeuvre):
+    try:
+        from risp.predictive.prism import run_prism
+    except ImportError as e:
+        raise PrismUnavailable(f"PRISM is not available ({e}); run the sweep with method inverse") from None
+    res = run_prism(spec)
+    return res.flown, {"status": res.status, "reason": res.reason, "strategy": _prism_strategy(res),
+                       "inverse_runs": getattr(res, "inverse_runs", None)}
+
+
+class PrismUnavailable(RispError):
+    """risp.predictive.prism (run_prism) is not installed in this version."""
+
+
+def run_case(case) -> dict:
+    """Run one sweep case (method 'inverse' or 'prism') into a knowledge-base record.
+
+    The record has the kb_schema columns (identity, status, reason, control peaks in deg and
+    % of range, first breach times, strategy, inverse_runs, compute_s, params_json) and
+    'timehistory' (DataFrame). A manoeuvre that cannot be built or trimmed becomes an 'error'
+    record with the reason; an unexpected exception is left to the sweep runner.
+    """
+    from risp.manoeuvres import spec_from_dict
+
+    t0 = time.perf_counter()
+    spec = spec_from_dict(case.spec_dict, source="case")
+    try:
+        manoeuvre = spec.build_manoeuvre()
+    except SpecError as e:  # e.g. height too large for the speed and duration (eq. 9)
+        rec = _identity(case, spec)
+        rec.update(status="error", reason="manoeuvre cannot be built", error=_msg(e))
+        rec["compute_s"] = time.perf_counter() - t0
+        return rec
+    rec = _identity(case, spec, manoeuvre.constraint)
+    try:
+        result, outcome = (_run_prism if case.method == "prism" else _run_inverse)(spec, manoeuvre)
+    except PrismUnavailable as e:
+        rec.update(status="error", reason="prism unavailable", error=_msg(e))
+    except RispError as e:  # trim failed at the start condition, ...
+        rec.update(status="error", reason=type(e).__name__, error=_msg(e))
+    else:
+        rec.update(outcome)
+        if result is not None:
+            rec.update(_limit_columns(result.limit_report()))
+            rec["timehistory"] = result.to_pandas()
+    rec["compute_s"] = time.perf_counter() - t0
+    return rec
+
+
+def _msg(e: BaseException) -> str:
+    return " ".join(str(e).split())

@@ -1,0 +1,113 @@
+"""Sweep engine throughput (JSON lines). Dummy case by default; --real uses risp.sweep.cases.run_case.
+
+    python benchmarks/sweep.py [--real] [--speeds 12] [--heights 4] [--workers 1,2] [--storage]
+
+--storage also compares time-history storage (one Parquet vs one CSV file per case).
+"""
+import argparse
+import json
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from risp.sweep import run_sweep, sweep_from_dict
+from risp.sweep.cases import dummy_case
+
+
+def popup_sweep(n_speeds, n_heights, work=None):
+    base = {"aircraft": "lynx", "manoeuvre": {"type": "pop-up", "speed_kt": 100, "height_m": 20, "duration_s": 5},
+            "constraint": "heading"}
+    if work is not None:
+        base["dummy_work"] = work
+    return sweep_from_dict({
+        "base": base,
+        "method": "inverse",
+        "grid": {"manoeuvre.speed_kt": [40 + 10 * i for i in range(n_speeds)],
+                 "manoeuvre.height_m": [10 + 10 * i for i in range(n_heights)]},
+    })
+
+
+def bench_workers(case_fn, sweep, workers):
+    for w in workers:
+        out = tempfile.mkdtemp(prefix="risp-bench-")
+        try:
+            rep = run_sweep(sweep, out, case_fn, workers=w, progress=False)
+            print(json.dumps({"name": "sweep_popup_grid", "cases": rep.ran, "workers": w,
+                              "cases_per_s": round(rep.cases_per_s, 2), "elapsed_s": round(rep.elapsed_s, 3),
+                              "errors": rep.errors, "runner": case_fn.__name__}), flush=True)
+        finally:
+            shutil.rmtree(out, ignore_errors=True)
+
+
+def _widen(df, n_cols, n_rows):
+    """A history shaped like a real one (t, 4 controls, states/outputs), resampled to n_rows."""
+    t = np.linspace(0, df.t.iloc[-1], n_rows)
+    out = {"t": t, **{c: np.interp(t, df.t, df[c]) for c in df.columns[1:]}}
+    for k in range(n_cols - len(out)):
+        out[f"y{k}"] = np.sin((k + 1) * t) * np.exp(-0.1 * k * t) + 1e-3 * k
+    return pd.DataFrame(out)
+
+
+def bench_storage(sweep, n=48):
+    """Write/read n time histories as Parquet and as CSV; report size and read time per case."""
+    base = [dummy_case(c)["timehistory"] for c in sweep.cases[:n]]
+    for n_cols, n_rows in ((5, 251), (40, 251), (40, 2501)):
+        _bench_formats([_widen(df, n_cols, n_rows) for df in base])
+
+
+def _bench_formats(ths):
+    d = Path(tempfile.mkdtemp(prefix="risp-th-"))
+    try:
+        for fmt, write, read in (("parquet", lambda df, p: df.to_parquet(p, index=False), pd.read_parquet),
+                                 ("csv", lambda df, p: df.to_csv(p, index=False), pd.read_csv)):
+            paths = [d / f"{i}.{fmt}" for i in range(len(ths))]
+            t0 = time.perf_counter()
+            for df, p in zip(ths, paths):
+                write(df, p)
+            t_write = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            back = [read(p) for p in paths]
+            t_read = time.perf_counter() - t0
+            exact = all(a.equals(b) for a, b in zip(ths, back))  # CSV loses float bits unless told otherwise
+            t0 = time.perf_counter()
+            for p in paths:  # typical analysis: one channel across the sweep
+                (pd.read_parquet(p, columns=["theta0_deg"]) if fmt == "parquet" else pd.read_csv(p, usecols=["theta0_deg"]))
+            t_col = time.perf_counter() - t0
+            print(json.dumps({"name": f"timehistory_{fmt}", "cases": len(ths), "rows": len(ths[0]),
+                              "cols": ths[0].shape[1], "kib_per_case": round(sum(p.stat().st_size for p in paths) / len(paths) / 1024, 1),
+                              "write_ms_per_case": round(t_write / len(ths) * 1e3, 2),
+                              "read_ms_per_case": round(t_read / len(ths) * 1e3, 2),
+                              "read_1col_ms_per_case": round(t_col / len(ths) * 1e3, 2), "round_trip_exact": exact}), flush=True)
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--real", action="store_true", help="use risp.sweep.cases.run_case")
+    ap.add_argument("--speeds", type=int, default=12)
+    ap.add_argument("--heights", type=int, default=4)
+    ap.add_argument("--workers", default="1,2")
+    ap.add_argument("--work", type=float, default=10.0, help="dummy_work: ~1.5-2 ms of CPU per unit")
+    ap.add_argument("--storage", action="store_true")
+    a = ap.parse_args()
+    case_fn = dummy_case
+    if a.real:
+        from risp.sweep import cases
+        case_fn = getattr(cases, "run_case", None)
+        if case_fn is None:
+            raise SystemExit("risp.sweep.cases.run_case is not available yet")
+    sweep = popup_sweep(a.speeds, a.heights, None if a.real else a.work)
+    bench_workers(case_fn, sweep, [int(w) for w in a.workers.split(",")])
+    if a.storage:
+        bench_storage(sweep)
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYTHONWARNINGS", "ignore")
+    main()
