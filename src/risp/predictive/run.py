@@ -1,0 +1,43 @@
+"""PRISM from a spec file: aircraft, limits, modifiers, events and horizon in one place."""
+from __future__ import annotations
+
+import math
+
+from ..aircraft import load_aircraft
+from ..errors import SpecError
+from ..inverse.methods import IntegrationMethod
+from .prism import PrismResult, run_prism
+from .tree import ModifierConfig
+
+
+def limits_from_spec(aircraft, spec) -> dict:
+    """Control ranges (aircraft, overridden by the spec) plus the spec's state limits, rad."""
+    lim = aircraft.limits_deg_dict()
+    lim.update({k: list(v) for k, v in spec.limits_deg.items()})
+    out = {k: (math.radians(v[0]), math.radians(v[1])) for k, v in lim.items()}
+    for k, v in spec.state_limits_deg.items():
+        out[k] = (math.radians(v[0]), math.radians(v[1]))
+    for k, (lo, hi) in out.items():
+        if not lo < hi:
+            raise SpecError(f"{spec.source}: limits_deg.{k}: minimum must be below maximum")
+    return out
+
+
+def prism_from_spec(spec, horizon_s: float | None = None, prior_factory=None) -> PrismResult:
+    h = horizon_s if horizon_s is not None else spec.horizon_s
+    if h is None:
+        raise SpecError(f"{spec.source}: horizon_s: missing (give it in the spec or with --horizon-s)")
+    if not (h > 0 and h <= spec.duration_s):
+        raise SpecError(f"{spec.source}: horizon_s: {h} s must be positive and not longer than the manoeuvre "
+                        f"({spec.duration_s:g} s)")
+    aircraft = load_aircraft(spec.aircraft, altitude_m=spec.altitude_m)
+    section = None if spec.modifiers is None else spec.modifiers.model_dump()
+    if section is not None:
+        section = {"order": section["order"], "speed": {"deltas_kt": section["speed"]["deltas_kt"]},
+                   "heading": {"deltas_deg": section["heading"]["deltas_deg"]},
+                   "geometry": {k: v for k, v in section["geometry"].items()},
+                   "max_combination": section["max_combination"], "budget": section["budget"]}
+    config = ModifierConfig.from_spec(section, spec.source)
+    return run_prism(aircraft, spec.build_manoeuvre(), horizon_s=h, limits_rad=limits_from_spec(aircraft, spec),
+                     modifiers=config, events=spec.events, method=IntegrationMethod(time_step_s=spec.time_step_s),
+                     prior_factory=prior_factory)
