@@ -1,0 +1,112 @@
+"""Aircraft files: every shipped file loads; schema errors are one-line ConfigErrors naming field and file."""
+import math
+from importlib import resources
+
+import pytest
+import yaml
+
+from risp.aircraft import list_aircraft, load_aircraft
+from risp.core.params import NP
+from risp.errors import ConfigError
+
+
+def test_shipped_aircraft_listed():
+    assert set(list_aircraft()) >= {"lynx", "bo105", "puma"}
+
+
+@pytest.mark.parametrize("name", ["lynx", "bo105", "puma"])
+def test_shipped_file_loads(name):
+    ac = load_aircraft(name)
+    assert ac.name == name
+    assert ac.params.shape == (NP,)
+    lim = ac.limits_deg_dict()
+    assert set(lim) == {"theta0", "theta1s", "theta1c", "theta0tr"}
+    assert all(lo < hi for lo, hi in lim.values())
+
+
+def test_lynx_data_sheet_values():
+    """Spot checks against Padfield's Lynx data set (aircraft-data.md)."""
+    c = load_aircraft("lynx").config
+    assert c.mass_kg == pytest.approx(4314.7)
+    assert c.main_rotor.radius_m == 6.4 and c.main_rotor.blades == 4
+    solidity = c.main_rotor.blades * c.main_rotor.chord_m / (math.pi * c.main_rotor.radius_m)
+    assert solidity == pytest.approx(0.0778, abs=5e-4)
+    assert c.main_rotor.omega_radps * c.main_rotor.radius_m == pytest.approx(228, abs=1)
+    assert c.rotation == "anticlockwise" and load_aircraft("puma").config.rotation == "clockwise"
+
+
+def _lynx_data():
+    return yaml.safe_load((resources.files("risp.aircraft") / "data" / "lynx.yaml").read_text())
+
+
+def _write(tmp_path, data):
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _error(tmp_path, mutate):
+    data = _lynx_data()
+    mutate(data)
+    path = _write(tmp_path, data)
+    with pytest.raises(ConfigError) as err:
+        load_aircraft(path)
+    msg = str(err.value)
+    assert "\n" not in msg
+    assert str(path) in msg
+    return msg
+
+
+def test_negative_mass(tmp_path):
+    msg = _error(tmp_path, lambda d: d.update(mass_kg=-10.0))
+    assert "mass_kg" in msg
+
+
+def test_missing_field(tmp_path):
+    msg = _error(tmp_path, lambda d: d["main_rotor"].pop("chord_m"))
+    assert "main_rotor.chord_m" in msg and "missing" in msg
+
+
+def test_unknown_field(tmp_path):
+    msg = _error(tmp_path, lambda d: d["tail_rotor"].update(colour="red"))
+    assert "tail_rotor.colour" in msg and "unknown" in msg
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf")])
+def test_non_finite_value(tmp_path, value):
+    msg = _error(tmp_path, lambda d: d["inertia"].update(xz_kgm2=value))
+    assert "inertia.xz_kgm2" in msg
+
+
+def test_limits_min_not_below_max(tmp_path):
+    msg = _error(tmp_path, lambda d: d["limits_deg"].update(theta1c=[8.0, -8.0]))
+    assert "limits_deg" in msg and "theta1c" in msg
+
+
+def test_limits_equal(tmp_path):
+    msg = _error(tmp_path, lambda d: d["limits_deg"].update(theta0=[5.0, 5.0]))
+    assert "theta0" in msg
+
+
+def test_wrong_type(tmp_path):
+    msg = _error(tmp_path, lambda d: d["main_rotor"].update(radius_m="big"))
+    assert "main_rotor.radius_m" in msg
+
+
+def test_not_a_mapping(tmp_path):
+    path = tmp_path / "list.yaml"
+    path.write_text("- 1\n- 2\n")
+    with pytest.raises(ConfigError, match="list.yaml"):
+        load_aircraft(path)
+
+
+def test_missing_file_and_unknown_name(tmp_path):
+    with pytest.raises(ConfigError, match="no such aircraft file"):
+        load_aircraft(tmp_path / "absent.yaml")
+    with pytest.raises(ConfigError, match="unknown aircraft 'nosuch'"):
+        load_aircraft("nosuch")
+
+
+def test_user_file_equals_shipped(tmp_path):
+    path = _write(tmp_path, _lynx_data())
+    assert (load_aircraft(path).params == load_aircraft("lynx").params).all()
