@@ -29,7 +29,22 @@ def lynx_trim_step(out_dir: Path, echo=click.echo) -> list[Path]:
     return [csv, png]
 
 
-DEMO_STEPS = [lynx_trim_step]
+def prism_fig4_step(out_dir: Path, echo=click.echo) -> list[Path]:
+    """The paper's Fig. 4 case: conventional against predictive inverse simulation, and the decision log."""
+    from ..manoeuvres import example_path, load_spec
+    from ..predictive import prism_from_spec
+    from .prism import decision_table, write_prism
+
+    echo("PRISM, paper Fig. 4: Lynx pop-up 140 kt, 35 m, 5 s, Hp = 2.5 s ...")
+    result = prism_from_spec(load_spec(example_path("fig4_popup_140kt_prism")))
+    echo(f"  conventional: {result.original.status}: {result.original.reason}")
+    echo(f"  PRISM: {result.status}: {result.reason}")
+    if result.decision_points:
+        echo(decision_table(result))
+    return write_prism(result, out_dir / "prism-fig4")
+
+
+DEMO_STEPS = [lynx_trim_step, prism_fig4_step]
 
 
 def run_demo(out_dir, steps=None, echo=click.echo) -> list[Path]:

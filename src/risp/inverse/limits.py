@@ -37,6 +37,9 @@ def check_signal(name, t, values_rad, lo_rad, hi_rad) -> LimitReport:
     ok = np.isfinite(v)
     t, v = np.asarray(t)[ok], v[ok]
     lo, hi = math.degrees(lo_rad), math.degrees(hi_rad)
+    if v.size == 0:  # no solved point (Newton failed at once): nothing to judge
+        nan = float("nan")
+        return LimitReport(name, lo, hi, nan, nan, nan, nan, nan, nan, False, None, None)
     out = (v < lo - 1e-9) | (v > hi + 1e-9)
     first = back = None
     if out.any():

@@ -203,7 +203,7 @@ Factor = Annotated[float, Field(gt=0, le=2)]
 
 
 class GeometryModifier(_M):
-    height_factors: list[Factor] = Field(default_factory=lambda: [0.9, 0.8])
+    height_factors: list[Factor] = Field(default_factory=list)  # pop-up heights are rarely negotiable (paper 2.2)
     offset_factors: list[Factor] = Field(default_factory=lambda: [0.875, 0.75, 0.625])
     distance_factors: list[Factor] = Field(default_factory=list)
 

@@ -1,0 +1,73 @@
+"""``risp prism``: predictive inverse simulation of a spec, with the decision log."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import click
+
+
+
+def decision_table(result) -> str:
+    """The decision log as a readable table (degrees, seconds)."""
+    rows = [("t_dp [s]", "trigger", "breach", "at [s]", "value [deg]", "candidates", "strategy")]
+    for d in result.decision_points:
+        b = d.breach
+        rows.append((f"{d.time_s:.2f}", d.trigger, b.control if b else "-", f"{b.time_s:.2f}" if b else "-",
+                     f"{d.breach_value_deg:.2f}" if b and math.isfinite(d.breach_value_deg) else "-",
+                     str(len(d.tried)), d.strategy))
+    w = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(c.ljust(w[i]) for i, c in enumerate(r)) for r in rows)
+
+
+def write_prism(result, out: Path, spec_path: str | None = None) -> list[Path]:
+    """summary.json always; timehistory.csv only for a completed run; controls.png comparing solutions."""
+    from ..inverse.result import _atomic_write, _clean
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    summary = result.summary()
+    summary["spec"] = spec_path
+    summary["decision_points"] = [
+        {"time_s": d.time_s, "trigger": d.trigger, "strategy": d.strategy,
+         "breach": None if d.breach is None else {"control": d.breach.control, "time_s": d.breach.time_s,
+                                                  "value_deg": d.breach_value_deg},
+         "candidates": [{"candidate": c, "feasible": f, "breach": b} for c, f, b in d.tried]}
+        for d in result.decision_points]
+    if result.status != "aborted":
+        csv = out / "timehistory.csv"
+        _atomic_write(csv, result.flown.to_pandas().to_csv(index=False))
+        written.append(csv)
+    js = out / "summary.json"
+    _atomic_write(js, json.dumps(_clean(summary), indent=2))
+    written.append(js)
+    try:
+        from ..plots.inverse import plot_inverse
+    except ImportError:
+        plot_inverse = None
+    if plot_inverse is not None:
+        png = out / "controls.png"
+        plot_inverse(result.flown, path=png, compare=result.original)
+        written.append(png)
+    return written
+
+
+@click.command("prism")
+@click.argument("spec_path", type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="output folder")
+@click.option("--horizon-s", type=float, default=None, help="prediction horizon Hp, s (overrides the spec)")
+def prism_cmd(spec_path, out_dir, horizon_s):
+    """Predictive inverse simulation (PRISM) of SPEC_PATH; writes timehistory.csv, summary.json, controls.png."""
+    from ..manoeuvres import load_spec
+    from ..predictive import prism_from_spec
+
+    spec = load_spec(spec_path)
+    result = prism_from_spec(spec, horizon_s=horizon_s)
+    click.echo(f"status: {result.status}: {result.reason}")
+    click.echo(f"inverse simulations run: {result.inverse_runs}; wall {result.wall_s:.2f} s")
+    if result.decision_points:
+        click.echo(decision_table(result))
+    for p in write_prism(result, Path(out_dir), str(Path(spec_path).resolve())):
+        click.echo(f"  wrote {p}")
+    return 1 if result.status == "aborted" else 0
