@@ -248,3 +248,19 @@ def test_ctrl_c_stops_cleanly_and_keeps_finished(tmp_path):
     ran, interrupted = next(l for l in stdout.splitlines() if l.startswith("REPORT")).split()[1:]
     assert interrupted == "True" and "Traceback" not in stderr
     assert n_rows(out) == (int(ran), int(ran)) and len(read_results(out)) == int(ran) < 90
+
+
+def bad_record_case(case):
+    v = case.spec_dict["manoeuvre"]["speed_kt"]
+    return [{"status": "converged", "no_such_column": 1}, {"status": "converged", "reason": [1, 2]}, {"reason": "x"},
+            {"status": "converged", "max_theta0_deg": 3.5}][v]
+
+
+def test_bad_records_become_error_rows(tmp_path):
+    sw = make({"manoeuvre.speed_kt": [0, 1, 2, 3]})
+    rep = run_sweep(sw, tmp_path / "o", bad_record_case, workers=1, progress=False)
+    assert (rep.ran, rep.errors) == (4, 3)
+    df = read_results(tmp_path / "o").set_index("speed_kt").sort_index()
+    assert list(df.status) == ["error", "error", "error", "converged"]
+    assert "no_such_column" in df.error[0] and "cannot store" in df.error[1] and "no status" in df.error[2]
+    assert df.max_theta0_deg[3] == 3.5 and df.compute_s.notna().all()

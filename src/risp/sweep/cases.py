@@ -79,7 +79,10 @@ def validate_spec(spec: dict) -> dict:
     """
     from risp.manoeuvres import spec_from_dict
 
-    spec_from_dict(spec, source="case")
+    try:
+        spec_from_dict(spec, source="spec")
+    except SpecError as e:  # as ValueError, so expansion names the sweep file and the case
+        raise ValueError(str(e).removeprefix("spec: ")) from None
     return spec
 
 
@@ -156,12 +159,22 @@ def _run_inverse(spec, manoeuvre):
     return r, {"status": r.status, "reason": r.reason, "strategy": None, "inverse_runs": 1}
 
 
-def _run_prism(spec, manoeuvre):
+def _prism_entry():
+    """The spec-level PRISM entry point, imported only when a PRISM case runs."""
     try:
-        from risp.predictive.prism import run_prism
+        from risp.predictive.run import prism_from_spec  # (spec) -> PrismResult
+        return prism_from_spec
+    except ImportError:
+        pass
+    try:
+        from risp.predictive.prism import run_prism  # older draft: run_prism(spec)
+        return run_prism
     except ImportError as e:
         raise PrismUnavailable(f"PRISM is not available ({e}); run the sweep with method inverse") from None
-    res = run_prism(spec)
+
+
+def _run_prism(spec, manoeuvre):
+    res = _prism_entry()(spec)
     return res.flown, {"status": res.status, "reason": res.reason, "strategy": _prism_strategy(res),
                        "inverse_runs": getattr(res, "inverse_runs", None)}
 

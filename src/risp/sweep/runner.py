@@ -237,9 +237,11 @@ def run_sweep(sweep: Sweep, out_dir, case_fn, workers: int | None = None, schedu
             except KeyboardInterrupt:
                 interrupted = True
                 bar.write("interrupted: finished cases are stored; run again to resume", file=sys.stderr)
-        results = store.write_results()
     finally:
-        store.close()
+        try:  # also after SweepError: the snapshot shows everything that finished
+            results = store.write_results()
+        finally:
+            store.close()
         if own_client:
             client.close()
     return SweepReport(sweep.sweep_id, Path(out_dir), len(sweep.cases), len(sweep.cases) - len(pending),

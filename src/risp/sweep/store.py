@@ -112,8 +112,12 @@ class SweepStore:
         try:
             with self.con:  # one commit per case: a kill loses nothing finished
                 self.con.execute(sql, [row[c] for c in cols])
-        except sqlite3.IntegrityError:
-            return False
+        except sqlite3.IntegrityError as e:
+            if "UNIQUE" in str(e):
+                return False
+            raise ValueError(f"record rejected by the knowledge base: {e}") from None
+        except (sqlite3.InterfaceError, sqlite3.ProgrammingError) as e:  # e.g. a list as a value
+            raise TypeError(f"record has a value SQLite cannot store: {e}") from None
         return True
 
     def table(self) -> pd.DataFrame:
