@@ -32,6 +32,7 @@ from .rhs import evaluate
 OK = 0
 NEWTON_FAILED = 1
 MODEL_FAILED = 2
+STOPPED_AT_LIMIT = 3  # optional early stop at the first control outside [stop_lo, stop_hi]
 
 
 @njit(cache=True)
@@ -92,12 +93,14 @@ def _step_residual(t, x, u, p, dt, substeps, pos_d, vel_d, psi_d, psid_d, beta_d
 
 @njit(cache=True)
 def inverse_integration(x0, u0, p, t, pos, vel, psi, psi_dot, beta, sideslip, tc, mode, tol, max_iter,
-                        substeps, k_start, k_end):
+                        substeps, k_start, k_end, stop_lo, stop_hi):
     """Integration-based inverse simulation over grid indices k_start .. k_end.
 
     Returns (X (N, NX), Ucmd (N, 4), iterations (N,), residual (N,), status, fail_index).
     Ucmd[k] is the control held on [t[k], t[k+1]); the last row repeats the previous one.
-    Rows outside k_start..k_end are left as NaN.
+    Rows outside k_start..k_end are left as NaN. A control outside [stop_lo, stop_hi] ends the
+    loop with STOPPED_AT_LIMIT (pass +-inf to solve through breaches): PRISM uses it so a
+    candidate that breaches costs only the stretch up to its breach.
     """
     n = t.shape[0]
     X = np.full((n, NX), np.nan)
@@ -159,6 +162,14 @@ def inverse_integration(x0, u0, p, t, pos, vel, psi, psi_dot, beta, sideslip, tc
         Uc[k] = u
         x[:] = xn
         X[k + 1] = x
+        stop = False
+        for i in range(4):
+            if u[i] < stop_lo[i] or u[i] > stop_hi[i]:
+                stop = True
+        if stop:
+            status = STOPPED_AT_LIMIT
+            fail = k
+            break
     if status == OK and k_end > k_start:
         Uc[k_end] = Uc[k_end - 1]
     return X, Uc, its, res, status, fail

@@ -18,7 +18,7 @@ class RawSolution:
     controls: np.ndarray
     iterations: np.ndarray
     residual: np.ndarray
-    code: int  # core.OK / NEWTON_FAILED / MODEL_FAILED
+    code: int  # core.OK / NEWTON_FAILED / MODEL_FAILED / STOPPED_AT_LIMIT
     fail_index: int
     hold: str  # "zoh": controls[k] held on [t_k, t_k+1); "point": controls at t_k
 
@@ -50,14 +50,17 @@ class IntegrationMethod:
         if not self.time_step_s > 0:
             raise ValueError("time_step_s must be positive")
 
-    def solve(self, params, desired, x0, u0, k_start=0, k_end=None) -> RawSolution:
+    def solve(self, params, desired, x0, u0, k_start=0, k_end=None, stop_limits=None) -> RawSolution:
+        """stop_limits: optional (4, 2) control ranges, rad; the solution stops at the first breach."""
         n = len(desired.t)
         k_end = n - 1 if k_end is None else k_end
+        lim = np.full((4, 2), [-np.inf, np.inf]) if stop_limits is None else np.asarray(stop_limits, float)
         X, U, its, res, code, fail = core.inverse_integration(
             _c(x0), _c(u0), params, _c(desired.t), _c(desired.pos), _c(desired.vel), _c(desired.psi),
             _c(desired.psi_dot), _c(desired.beta), desired.constraint == "sideslip",
             float(self.error_time_constant_s), 0 if self.outputs == "velocity" else 1,
-            float(self.tolerance), int(self.max_iterations), int(self.substeps), int(k_start), int(k_end))
+            float(self.tolerance), int(self.max_iterations), int(self.substeps), int(k_start), int(k_end),
+            _c(lim[:, 0]), _c(lim[:, 1]))
         return RawSolution(X, U, its, res, int(code), int(fail), "zoh")
 
 
@@ -70,7 +73,7 @@ class DifferentiationMethod:
     max_iterations: int = 30
     name: str = "differentiation"
 
-    def solve(self, params, desired, x0, u0, k_start=0, k_end=None) -> RawSolution:
+    def solve(self, params, desired, x0, u0, k_start=0, k_end=None, stop_limits=None) -> RawSolution:
         if k_start != 0 or (k_end is not None and k_end != len(desired.t) - 1):
             raise ValueError("the differentiation method solves whole trajectories only")
         X, U, its, res, code, fail = core.inverse_differentiation(

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.inverse import STOPPED_AT_LIMIT
 from ..core.layout import S
 from ..inverse.limits import check_limits
 from ..inverse.methods import IntegrationMethod
@@ -76,10 +77,14 @@ class _Predictor:
         self.aircraft, self.method, self.limits = aircraft, method, limits_rad
         self.runs = 0
 
-    def solve(self, manoeuvre, x0, u0, k0, k_end=None):
+    def solve(self, manoeuvre, x0, u0, k0, k_end=None, stop=False):
         desired = manoeuvre.sample(self.method.time_step_s)
         self.runs += 1
-        raw = self.method.solve(self.aircraft.params, desired, x0, u0, k0, k_end)
+        stop_limits = None
+        if stop:
+            names = ("theta0", "theta1s", "theta1c", "theta0tr")
+            stop_limits = np.array([self.limits.get(c, (-np.inf, np.inf)) for c in names], dtype=float)
+        raw = self.method.solve(self.aircraft.params, desired, x0, u0, k0, k_end, stop_limits=stop_limits)
         return desired, raw
 
     def first_breach(self, desired, raw, k0):
@@ -101,7 +106,7 @@ class _Predictor:
             v = float(vals[min(max(i, 0), len(vals) - 1)])
             pct = (v - math.degrees(lo)) / (math.degrees(hi) - math.degrees(lo)) * 100
             return k, Breach(r.name, r.first_breach_s, pct), v
-        if raw.code != 0:
+        if raw.code != 0 and raw.code != STOPPED_AT_LIMIT:
             k = raw.fail_index
             return k, Breach("newton", float(t[k]), float("nan")), float("nan")
         return None
@@ -200,7 +205,7 @@ def run_prism(aircraft, manoeuvre, *, horizon_s: float, limits_rad: dict, modifi
             try:
                 kw = _plan.replan_kwargs(cand, _t, current.duration_s)
                 m2 = replan(_cur, _t, dp_pos, dp_vel, dp_acc, **kw)
-                d2, r2 = pred.solve(m2, _xs, _us, _k)
+                d2, r2 = pred.solve(m2, _xs, _us, _k, stop=True)
             except ValueError as exc:  # a modification the manoeuvre cannot take
                 return Evaluation(False, None, -1.0, 0)
             h2 = pred.first_breach(d2, r2, _k)
@@ -260,7 +265,8 @@ def _stepwise_decision(pred, current, raw, desired, k, kh, every):
     n = len(desired.t)
     for j in range(k, n - 1, every):
         xs, us = _state_at(raw, desired, j)
-        d2, r2 = pred.solve(current, xs, us, j, min(j + kh, n - 1))
+        # solve one step past the window so that the control at t_j + Hp is itself solved
+        d2, r2 = pred.solve(current, xs, us, j, min(j + kh + 1, n - 1))
         if pred.first_breach(d2, r2, j) is not None:
             return j
     return n - 1

@@ -1,0 +1,98 @@
+"""PRISM against the paper's scenarios (Bagiev et al., sections 3.1-3.4) and consistency checks.
+
+One set of Lynx limits for every scenario (the aircraft file); nothing tuned per scenario.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from risp.core.layout import S
+from risp.manoeuvres import example_path, load_spec
+from risp.predictive import prism_from_spec
+from risp.trim import simulate
+
+
+def _run(name, **kw):
+    return prism_from_spec(load_spec(example_path(name)), **kw)
+
+
+@pytest.fixture(scope="module")
+def fig7():
+    return _run("fig7_lateral_realignment_prism")
+
+
+def _inside(result):
+    for rep in result.flown.limit_report():
+        assert not rep.breached, f"{rep.name} breached at {rep.first_breach_s}"
+
+
+def _replay_error(result):
+    """Forward-simulate the flown controls (held per step) from the flown initial state."""
+    f = result.flown
+    ok = np.all(np.isfinite(f.controls), axis=1)
+    assert ok.all()
+    sim = simulate(load_spec(example_path("fig7_lateral_realignment_prism")).aircraft and _aircraft(result),
+                   f.states[0], f.t, f.controls)
+    return float(np.max(np.linalg.norm(sim.states[:, S.xe:S.ze + 1] - f.states[:, S.xe:S.ze + 1], axis=1)))
+
+
+def _aircraft(result):
+    from risp.aircraft import load_aircraft
+
+    return load_aircraft(result.flown.aircraft)
+
+
+def test_paper_fig7_lateral_cyclic_breach_and_offset_reduced(fig7):
+    # paper: lateral cyclic breaches at 2.2 s; offset reduced 40 -> 30 m; completed
+    assert fig7.original.status == "limit-breached"
+    first = min((r for r in fig7.original.breaches()), key=lambda r: r.first_breach_s)
+    assert first.name == "theta1c"
+    assert abs(first.first_breach_s - 2.2) < 0.2
+    assert fig7.status == "completed-modified"
+    dp = [d for d in fig7.decision_points if d.trigger == "horizon"][0]
+    assert abs(dp.time_s - (dp.breach.time_s - 2.0)) < 1e-9  # found one horizon (2 s) ahead
+    assert "offset 40.0 -> 30.0 m" in dp.strategy
+
+
+def test_completed_run_inside_limits_meets_end_and_replays(fig7):
+    _inside(fig7)
+    d = fig7.flown.desired
+    # the final desired trajectory ends at the modified offset with zero lateral rate
+    assert abs(d.pos[-1, 1] - 30.0) < 1e-6 and abs(d.vel[-1, 1]) < 1e-6
+    # flown trajectory follows the final desired one, and a forward replay reproduces it
+    assert np.nanmax(fig7.flown.tracking_error()) < 0.2
+    assert _replay_error(fig7) < 0.2
+
+
+def test_paper_fig9_obstacle_seen_early_completes_late_aborts():
+    early = _run("fig9_obstacle_1s")
+    late = _run("fig9_obstacle_2s")
+    assert early.status in ("completed", "completed-modified")
+    _inside(early)
+    assert abs(early.flown.desired.pos[-1, 2] + 30.0) < 1e-6  # the raised target height is reached
+    assert late.status == "aborted"
+    last = late.decision_points[-1]
+    assert last.strategy == "abort" and last.breach.control == "theta0"
+    assert len(last.tried) > 0 and "theta0" in late.reason
+
+
+def test_fast_formulation_gives_the_stepwise_decisions():
+    spec = load_spec(example_path("fig7_lateral_realignment_prism"))
+    from risp.aircraft import load_aircraft
+    from risp.inverse import IntegrationMethod
+    from risp.predictive import limits_from_spec, run_prism
+
+    a = load_aircraft(spec.aircraft)
+    kw = dict(horizon_s=2.0, limits_rad=limits_from_spec(a, spec), method=IntegrationMethod(time_step_s=0.02))
+    fast = run_prism(a, spec.build_manoeuvre(), **kw)
+    step = run_prism(a, spec.build_manoeuvre(), formulation="stepwise", **kw)
+    assert [round(d.time_s, 6) for d in fast.decision_points] == [round(d.time_s, 6) for d in step.decision_points]
+    assert [d.strategy for d in fast.decision_points] == [d.strategy for d in step.decision_points]
+    assert step.inverse_runs > fast.inverse_runs
+
+
+def test_horizon_changes_when_the_breach_is_seen():
+    a = _run("fig7_lateral_realignment_prism", horizon_s=1.0)
+    dp = [d for d in a.decision_points if d.trigger == "horizon"][0]
+    assert math.isclose(dp.time_s, dp.breach.time_s - 1.0, abs_tol=1e-9)
