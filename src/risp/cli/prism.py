@@ -48,7 +48,8 @@ def write_prism(result, out: Path, spec_path: str | None = None) -> list[Path]:
         plot_inverse = None
     if plot_inverse is not None:
         png = out / "controls.png"
-        plot_inverse(result.flown, path=png, compare=result.original)
+        plot_inverse(result.flown, path=png, compare=result.original, labels=("PRISM", "conventional"),
+                     title=f"{result.flown.aircraft} PRISM: {result.status}")
         written.append(png)
     return written
 
