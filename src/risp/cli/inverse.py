@@ -77,10 +77,14 @@ def inverse_cmd(spec_file, out_dir, method, time_step_s):
     from ..manoeuvres import load_spec
     from ..plots.inverse import plot_inverse
 
+    from ..errors import TrimError
+
     spec = load_spec(spec_file)
-    result = run_inverse(spec, method, time_step_s, spec_path=spec_file)
-    if not result.solved:  # never leave a stale time history from an earlier run
-        (out_dir / CSV).unlink(missing_ok=True)
+    (out_dir / CSV).unlink(missing_ok=True)  # never leave a stale time history from an earlier run
+    try:
+        result = run_inverse(spec, method, time_step_s, spec_path=spec_file)
+    except TrimError as exc:  # no trimmed start: the manoeuvre diverges at t = 0
+        return _trim_failed(spec, spec_file, method, out_dir, exc)
     result.save(out_dir)
     plot_inverse(result, path=out_dir / PNG)
     import matplotlib.pyplot as plt
@@ -90,6 +94,19 @@ def inverse_cmd(spec_file, out_dir, method, time_step_s):
     click.echo(limit_table(result.limit_report()))
     click.echo(f"wrote {out_dir}")
     return EXIT_DIVERGED if not result.solved else 0
+
+
+def _trim_failed(spec, spec_file, method, out_dir, exc):
+    from ..inverse.result import _atomic_write
+
+    reason = f"the initial trim at t = 0.00 s did not converge ({exc}): no inverse simulation was possible"
+    summary = {"status": "diverged", "reason": reason, "method": method, "aircraft": spec.aircraft,
+               "limits": [], "limit_breaches": [], "spec_path": str(Path(spec_file).resolve()),
+               "altitude_m": spec.altitude_m, "manoeuvre": spec.manoeuvre.model_dump(mode="json")}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    _atomic_write(out_dir / SUMMARY, json.dumps(summary, indent=2))
+    click.echo(f"{spec.aircraft} {method}: diverged: {reason}")
+    return EXIT_DIVERGED
 
 
 def _spec_from_summary(csv: Path):

@@ -1,0 +1,115 @@
+"""``risp inverse`` / ``risp simulate``: files and columns, one-line errors and exit codes, replay."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from risp.cli.main import run
+from risp.manoeuvres import example_path
+
+REQUIRED = ["t_s", "theta0_deg", "theta1s_deg", "theta1c_deg", "theta0tr_deg", "u_mps", "v_mps", "w_mps",
+            "p_degps", "q_degps", "r_degps", "phi_deg", "theta_deg", "psi_deg", "xe_m", "ye_m", "ze_m",
+            "xe_des_m", "ye_des_m", "ze_des_m"]
+
+
+def _spec(tmp_path, body, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text("aircraft: lynx\n" + body)
+    return p
+
+
+@pytest.fixture(scope="module")
+def fig2(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fig2")
+    rc = run(["inverse", str(example_path("fig2_popup_140kt")), "--out", str(out)])
+    return rc, out
+
+
+def test_inverse_fig2_writes_three_files_with_columns(fig2, capsys):
+    rc, out = fig2
+    assert rc == 0
+    df = pd.read_csv(out / "timehistory.csv")
+    assert all(c in df.columns for c in REQUIRED), set(REQUIRED) - set(df.columns)
+    assert df["t_s"].iloc[-1] == pytest.approx(5.0) and len(df) == 251
+    assert -df["ze_des_m"].iloc[-1] == pytest.approx(35.0)  # ze positive down: climbed 35 m
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "limit-breached" and s["limit_breaches"][0]["name"] == "theta0"
+    assert s["spec_path"] == str(example_path("fig2_popup_140kt").resolve()) and s["method"] == "integration"
+    assert (out / "controls.png").stat().st_size > 10_000
+
+
+def test_inverse_prints_status_and_limit_table(tmp_path, capsys):
+    spec = _spec(tmp_path, "manoeuvre: {type: level-flight, speed_kt: 80, duration_s: 2}\n"
+                           "limits_deg: {theta0: [0, 10]}\nstate_limits_deg: {theta: [-20, 30]}\n")
+    rc = run(["inverse", str(spec), "--out", str(tmp_path / "o"), "--method", "differentiation",
+              "--time-step-s", "0.05"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "limit-breached" in out and "theta0" in out and "theta " in out  # spec override 10 deg < trim ~12 deg
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert {r["name"] for r in s["limits"]} == {"theta0", "theta1s", "theta1c", "theta0tr", "theta"}
+    assert s["method"] == "differentiation" and s["time_step_s"] == pytest.approx(0.05)
+
+
+@pytest.mark.parametrize("body,field", [
+    ("manoeuvre: {type: loop, speed_kt: 80, duration_s: 5}\n", "manoeuvre.type"),
+    ("manoeuvre: {type: pop-up, speed_kt: 80, height_m: 10, duration_s: 5, colour: red}\n", "manoeuvre.colour"),
+    ("manoeuvre: {type: pop-up, speed_kt: 80, height_m: -10, duration_s: 5}\n", "manoeuvre.height_m"),
+    ("manoeuvre: {type: pop-up, speed_kt: 80, height_m: 10, duration_s: -5}\n", "manoeuvre.duration_s"),
+    # 200 m in 2 s needs a climb rate above the flight speed: rejected as geometry before any solve
+    ("manoeuvre: {type: pop-up, speed_kt: 140, height_m: 200, duration_s: 2}\n", "manoeuvre"),
+])
+def test_invalid_spec_exit_2_one_line(tmp_path, capsys, body, field):
+    rc = run(["inverse", str(_spec(tmp_path, body)), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err.count("\n") == 1 and err.startswith("risp: error: ") and f": {field}" in err
+    assert "Traceback" not in err and not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("body,when", [
+    ("manoeuvre: {type: level-flight, speed_kt: 300, duration_s: 5}\n", "t = 0.00 s"),  # no trim at 300 kt
+    ("manoeuvre: {type: pop-up, speed_kt: 140, height_m: 100, duration_s: 4}\n", "t = 0.84 s"),
+])
+def test_unflyable_exit_1_summary_diverged_no_csv(tmp_path, capsys, body, when):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "timehistory.csv").write_text("stale\n")
+    rc = run(["inverse", str(_spec(tmp_path, body)), "--out", str(out)])
+    assert rc == 1
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "diverged" and when in s["reason"]
+    assert not (out / "timehistory.csv").exists()
+    assert "diverged" in capsys.readouterr().out
+
+
+def test_simulate_replay_matches_inverse_positions(fig2, tmp_path, capsys):
+    rc, out = fig2
+    rc2 = run(["simulate", "--controls", str(out / "timehistory.csv"), "--out", str(tmp_path / "r")])
+    assert rc2 == 0
+    inv = pd.read_csv(out / "timehistory.csv")
+    rep = pd.read_csv(tmp_path / "r" / "timehistory.csv")
+    assert all(c in rep.columns for c in REQUIRED)
+    d = np.hypot(np.hypot(rep["xe_m"] - inv["xe_m"], rep["ye_m"] - inv["ye_m"]), rep["ze_m"] - inv["ze_m"])
+    assert d.max() < 0.2, d.max()
+    np.testing.assert_allclose(rep["ze_des_m"], inv["ze_des_m"])
+    # explicit spec gives the same; a perturbed collective drifts off (the replay is not a copy)
+    run(["simulate", str(example_path("fig2_popup_140kt")), "--controls", str(out / "timehistory.csv"),
+         "--out", str(tmp_path / "r2")])
+    np.testing.assert_allclose(pd.read_csv(tmp_path / "r2" / "timehistory.csv")["ze_m"], rep["ze_m"])
+    bad = inv.copy()
+    bad["theta0_deg"] += 0.5
+    bad.to_csv(tmp_path / "bad.csv", index=False)
+    run(["simulate", str(example_path("fig2_popup_140kt")), "--controls", str(tmp_path / "bad.csv"),
+         "--out", str(tmp_path / "r3")])
+    r3 = pd.read_csv(tmp_path / "r3" / "timehistory.csv")
+    assert (r3["ze_m"] - inv["ze_m"]).abs().max() > 1.0
+
+
+def test_simulate_without_spec_or_summary_is_usage_error(tmp_path, capsys):
+    pd.DataFrame({"t_s": [0, 0.02], "theta0_deg": [1, 1], "theta1s_deg": [0, 0], "theta1c_deg": [0, 0],
+                  "theta0tr_deg": [0, 0]}).to_csv(tmp_path / "c.csv", index=False)
+    rc = run(["simulate", "--controls", str(tmp_path / "c.csv"), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "summary.json" in err

@@ -1,0 +1,224 @@
+"""Inverse simulation against independent references: trim, forward replay, the other method,
+the paper's Fig. 2, the oscillation of classic position matching, closed-form limit checks."""
+import math
+
+import numpy as np
+import pytest
+
+from risp.aircraft import load_aircraft
+from risp.core.layout import S
+from risp.inverse import DifferentiationMethod, IntegrationMethod, check_limits, inverse_simulate
+from risp.inverse.limits import check_signal
+from risp.manoeuvres import HurdleHop, LateralRealignment, LevelFlight, PopUp
+from risp.trim import simulate, trim
+from risp.units import kt_to_mps
+
+DT = 0.02
+
+
+@pytest.fixture(scope="module")
+def lynx():
+    return load_aircraft("lynx")
+
+
+def cases():
+    return {
+        "popup_140kt_35m_5s": PopUp(kt_to_mps(140), 35, 5, constraint="heading"),
+        "lateral_100kt_40m_255m": LateralRealignment(kt_to_mps(100), 40, 255, None, constraint="sideslip"),
+        "hurdle_hop_80kt_15m_8s": HurdleHop(kt_to_mps(80), 15, 8, constraint="heading"),
+    }
+
+
+_CACHE = {}
+
+
+def solve(lynx, name, method):
+    key = (name, method.name, method.time_step_s, getattr(method, "outputs", ""))
+    if key not in _CACHE:
+        _CACHE[key] = inverse_simulate(lynx, cases()[name], method)
+    return _CACHE[key]
+
+
+# ---------------------------------------------------------------- steady flight = trim
+@pytest.mark.parametrize("method", [IntegrationMethod(time_step_s=DT), DifferentiationMethod(time_step_s=DT)],
+                         ids=["integration", "differentiation"])
+def test_level_flight_inverse_controls_equal_trim(lynx, method):
+    ref = trim(lynx, 80.0)  # independent: the steady trim solver
+    r = inverse_simulate(lynx, LevelFlight(kt_to_mps(80), 5.0), method)
+    assert r.status == "converged", r.reason
+    err = np.degrees(np.abs(r.controls - ref.controls[None, :]))
+    assert err.max() < 0.01, f"max |control - trim| = {err.max():.4f} deg"
+    assert np.nanmax(r.tracking_error()) < 1e-3
+
+
+# ---------------------------------------------------------------- round trip through the forward model
+def _replay(lynx, r, controls):
+    sim = simulate(lynx, r.states[0], r.t, controls, method="rk4")
+    assert sim.status == "completed", sim.reason
+    return float(np.max(np.linalg.norm(sim.states[:, S.xe:S.ze + 1] - r.desired.pos, axis=1)))
+
+
+@pytest.mark.parametrize("name", list(cases()))
+def test_integration_controls_replayed_reproduce_desired_trajectory(lynx, name):
+    r = solve(lynx, name, IntegrationMethod(time_step_s=DT))
+    assert r.solved, r.reason
+    assert _replay(lynx, r, r.controls) < 0.2  # controls[k] held on [t_k, t_k+1)
+
+
+DIFF_REPLAY_XFAIL = {  # measured max distance, m, open-loop replay of midpoint-held differentiation controls
+    "popup_140kt_35m_5s": 20.6, "lateral_100kt_40m_255m": 1.69, "hurdle_hop_80kt_15m_8s": 0.50}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=(
+    f"measured {v} m: the differentiation method's first-order backward-difference rates leave an O(dt) "
+    "control error that the open-loop forward replay integrates (unstable pitch/lateral modes)")))
+    for n, v in DIFF_REPLAY_XFAIL.items()])
+def test_differentiation_controls_replayed_reproduce_desired_trajectory(lynx, name):
+    r = solve(lynx, name, DifferentiationMethod(time_step_s=DT))
+    assert r.solved, r.reason
+    mid = np.vstack([0.5 * (r.controls[:-1] + r.controls[1:]), r.controls[-1:]])
+    assert _replay(lynx, r, mid) < 0.2
+
+
+def _method_gap(lynx, name, dt):
+    ri = solve(lynx, name, IntegrationMethod(time_step_s=dt))
+    rd = solve(lynx, name, DifferentiationMethod(time_step_s=dt))
+    assert ri.solved and rd.solved, (ri.reason, rd.reason)
+    held = ri.controls[:-1]
+    mid = 0.5 * (rd.controls[:-1] + rd.controls[1:])  # point controls at the step mid-point
+    return float(np.degrees(np.max(np.abs(held - mid))))
+
+
+METHOD_GAP_XFAIL = {"popup_140kt_35m_5s": 1.37, "lateral_100kt_40m_255m": 2.46, "hurdle_hop_80kt_15m_8s": 0.77}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=(
+    f"measured max gap {v} deg at dt = 0.02 s (tail rotor / lateral cyclic); it falls with the step "
+    "(test_method_gap_is_discretisation_error), i.e. the differentiation method's O(dt) error")))
+    for n, v in METHOD_GAP_XFAIL.items()])
+def test_methods_agree(lynx, name):
+    assert _method_gap(lynx, name, DT) < 0.5
+
+
+@pytest.mark.parametrize("name", ["lateral_100kt_40m_255m", "hurdle_hop_80kt_15m_8s"])
+def test_method_gap_is_discretisation_error(lynx, name):
+    """The disagreement shrinks with the step (measured ratio 0.34 and 0.45 for dt 0.02 -> 0.005)."""
+    g02, g005 = _method_gap(lynx, name, 0.02), _method_gap(lynx, name, 0.005)
+    assert g005 < 0.6 * g02, (g02, g005)
+
+
+# ---------------------------------------------------------------- the paper's Fig. 2
+PAPER_FIG2 = dict(collective_breach_s=(3.3, 4.2), others_inside=True, lowest_pitch_deg=-20.0)
+FIG2_MEASURED = {  # risp, integration method, dt 0.02 s
+    "governed": "collective above 20 deg from 1.10 s to the end (peak 38.2 deg); theta1s 4.16-4.88 s, "
+                "theta1c from 4.66 s, theta0tr from 4.74 s also breach; lowest pitch -81.6 deg",
+    "hold_rotorspeed": "collective above 20 deg from 1.34 s to the end (peak 34.7 deg); theta1s from 4.16 s "
+                       "also breaches; lowest pitch -80.4 deg",
+}
+
+
+@pytest.mark.parametrize("variant", [pytest.param(v, marks=pytest.mark.xfail(strict=True, reason=(
+    f"risp differs from the paper (collective 3.3-4.2 s, others inside, theta min ~ -20 deg): {m}; the "
+    "pitch attitude is an unstable zero dynamic of the Lynx at 140 kt"))) for v, m in FIG2_MEASURED.items()])
+def test_fig2_popup_against_paper(variant):
+    a = load_aircraft("lynx", hold_rotorspeed=(variant == "hold_rotorspeed"))
+    r = inverse_simulate(a, PopUp(kt_to_mps(140), 35, 5, constraint="heading"), IntegrationMethod(time_step_s=DT))
+    rep = {x.name: x for x in r.limit_report()}
+    c = rep["theta0"]
+    lowest = float(np.min(np.degrees(r.states[:, S.theta])))
+    print(f"{variant}: collective {c.first_breach_s}-{c.back_inside_s} s, lowest pitch {lowest:.1f} deg, "
+          f"breached {[n for n, x in rep.items() if x.breached]}")
+    lo, hi = PAPER_FIG2["collective_breach_s"]
+    assert c.breached and abs(c.first_breach_s - lo) <= 0.15 and c.back_inside_s is not None \
+        and abs(c.back_inside_s - hi) <= 0.15
+    assert not any(x.breached for n, x in rep.items() if n != "theta0")
+    assert abs(lowest - PAPER_FIG2["lowest_pitch_deg"]) <= 5.0
+
+
+# ---------------------------------------------------------------- oscillation of classic position matching
+OSC_STEPS = (0.01, 0.02, 0.05, 0.1)
+
+
+@pytest.fixture(scope="module")
+def oscillation(lynx):
+    m = HurdleHop(kt_to_mps(80), 10, 6)
+    out = {}
+    for dt in OSC_STEPS:
+        for o in ("velocity", "position"):
+            r = inverse_simulate(lynx, m, IntegrationMethod(time_step_s=dt, outputs=o))
+            assert r.status == "converged", (dt, o, r.reason)
+            out[dt, o] = max(r.oscillation_metric().values())
+    return out
+
+
+def test_velocity_outputs_stay_smooth_position_outputs_oscillate(oscillation):
+    """Metric: max over controls of the RMS second difference, deg. A smooth control scales as dt^2
+    (a quarter per halving); the alternating sampling-zero mode does not fall with the step."""
+    v = [oscillation[dt, "velocity"] for dt in OSC_STEPS]
+    p = [oscillation[dt, "position"] for dt in OSC_STEPS]
+    assert all(a < b for a, b in zip(v, v[1:])), v  # smooth: falls monotonically with the step
+    assert v[0] / v[1] < 0.35, v  # ~ (0.01/0.02)^2 = 0.25
+    assert p[0] / p[1] > 0.5, p  # position matching: no dt^2 fall at small steps
+    assert p[0] > 5 * v[0] and p[1] > 3 * v[1], (p, v)  # much larger at small steps
+    assert all(pp > vv for pp, vv in zip(p, v))
+
+
+# ---------------------------------------------------------------- limit checks, closed form
+def test_limit_check_sine_breach_times_closed_form():
+    t = np.linspace(0.0, 2 * math.pi, 20001)
+    dt = t[1] - t[0]
+    r = check_signal("x", t, np.sin(t), -0.5, 0.5)  # rad: out above 0.5 on (pi/6, 5pi/6)
+    assert r.breached
+    assert abs(r.first_breach_s - math.pi / 6) <= dt
+    assert abs(r.back_inside_s - 5 * math.pi / 6) <= dt
+    assert r.high_deg == pytest.approx(math.degrees(1.0), abs=1e-6)
+    assert r.low_deg == pytest.approx(-math.degrees(1.0), abs=1e-6)
+    assert r.high_pct == pytest.approx(150.0, abs=1e-4)  # (1 + 0.5) / 1 * 100
+    assert r.low_pct == pytest.approx(-50.0, abs=1e-4)
+    assert r.peak_deg == pytest.approx(math.degrees(1.0), abs=1e-6)  # ties go to the upper side
+
+
+def test_limit_check_inside_and_never_back():
+    t = np.linspace(0.0, 1.0, 101)
+    inside = check_signal("a", t, 0.1 * t, -1.0, 1.0)
+    assert not inside.breached and inside.first_breach_s is None and inside.back_inside_s is None
+    assert inside.peak_pct == pytest.approx(pct := (math.degrees(0.1) + math.degrees(1.0)) / math.degrees(2.0) * 100)
+    assert pct > 50
+    ramp = check_signal("b", t, 2.0 * t, -1.0, 1.0)  # leaves at t = 0.5 (first sample above: 0.51) and stays out
+    assert ramp.breached and ramp.first_breach_s == pytest.approx(0.51) and ramp.back_inside_s is None
+    reps = check_limits(t, {"a": 0.1 * t, "b": 2.0 * t, "c": t}, {"a": (-1, 1), "b": (-1, 1)})
+    assert [x.name for x in reps] == ["a", "b"]
+
+
+def test_state_limits_are_checked_by_name(lynx):
+    m = HurdleHop(kt_to_mps(80), 10, 6)
+    r = inverse_simulate(lynx, m, IntegrationMethod(time_step_s=DT), limits_rad={"theta": (math.radians(-5), math.radians(30))})
+    theta_min = float(np.min(np.degrees(r.states[:, S.theta])))
+    assert theta_min < -5  # independent: the pitch history itself
+    assert r.status == "limit-breached" and r.reason.startswith("theta leaves its range")
+
+
+# ---------------------------------------------------------------- saved results and plots
+def test_save_load_plot_roundtrip(lynx, tmp_path):
+    from risp.io.results import load_result
+    from risp.plots import plot_inverse
+
+    r = solve(lynx, "hurdle_hop_80kt_15m_8s", IntegrationMethod(time_step_s=DT))
+    r.save(tmp_path / "a")
+    back = load_result(tmp_path / "a")
+    assert back.status == r.status and back.method == "integration"
+    np.testing.assert_allclose(back.controls, r.controls, atol=1e-9)
+    np.testing.assert_allclose(back.signal("theta"), r.signal("theta"), atol=1e-9)
+    np.testing.assert_allclose(back.desired.pos, r.desired.pos, atol=1e-9)
+    assert back.limits_rad.keys() == r.limits_rad.keys()
+    np.testing.assert_allclose(back.limits_rad["theta0"], r.limits_rad["theta0"])
+    fig = plot_inverse(tmp_path / "a", path=tmp_path / "c.png", compare=r, xaxis="t")
+    assert (tmp_path / "c.png").stat().st_size > 10_000
+    assert len(fig.axes) == 9
+
+
+def test_diverged_result_saves_summary_only(lynx, tmp_path):
+    r = inverse_simulate(lynx, HurdleHop(kt_to_mps(80), 15, 6), IntegrationMethod(time_step_s=DT))
+    assert r.status == "diverged" and "t = 3.62 s" in r.reason
+    r.save(tmp_path)
+    assert (tmp_path / "summary.json").exists() and not (tmp_path / "timehistory.csv").exists()
