@@ -220,3 +220,28 @@ def run_case(case) -> dict:
 
 def _msg(e: BaseException) -> str:
     return " ".join(str(e).split())
+
+
+# Modules a run_case worker needs; imported once in the forkserver, so every worker forked
+# from it starts with them loaded (about 1.5 s per worker otherwise).
+WORKER_MODULES = ("risp.sweep.runner", "risp.sweep.cases", "risp.manoeuvres", "risp.aircraft", "risp.inverse",
+                  "risp.io.frames", "pandas", "pyarrow.parquet")
+
+
+def prestart_forkserver(modules=WORKER_MODULES) -> bool:
+    """Start the multiprocessing forkserver with the run_case modules preloaded.
+
+    The sweep runner asks for a forkserver preloading only itself; a server already running
+    keeps its preload, so calling this first (once per process, before run_sweep with
+    workers > 1) makes worker start-up cheap. Returns False where there is no forkserver.
+    """
+    import multiprocessing
+    import os
+
+    if os.name != "posix":
+        return False
+    from multiprocessing import forkserver
+
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(modules))
+    forkserver.ensure_running()
+    return True
