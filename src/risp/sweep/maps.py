@@ -37,11 +37,16 @@ LABELS = {"theta0": r"collective $\theta_0$", "theta1s": r"longitudinal cyclic $
 NUMERIC = ("speed_kt", "height_m", "offset_m", "distance_m", "duration_s", "horizon_s")
 
 
-def load_results(out_dir) -> pd.DataFrame:
-    path = Path(out_dir) / "results.parquet"
-    if not path.is_file():
-        raise SpecError(f"{out_dir}: results.parquet: not found (run `risp sweep ... --out {out_dir}` first)")
-    return pd.read_parquet(path)
+def load_results(out_dirs) -> pd.DataFrame:
+    """results.parquet of one sweep folder, or of several concatenated (e.g. inverse and PRISM)."""
+    dirs = [out_dirs] if isinstance(out_dirs, (str, Path)) else list(out_dirs)
+    frames = []
+    for d in dirs:
+        path = Path(d) / "results.parquet"
+        if not path.is_file():
+            raise SpecError(f"{d}: results.parquet: not found (run `risp sweep ... --out {d}` first)")
+        frames.append(pd.read_parquet(path))
+    return pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
 
 
 def select(df: pd.DataFrame, where: dict | None) -> pd.DataFrame:
@@ -113,6 +118,8 @@ def peak_pct(df: pd.DataFrame, control: str) -> pd.Series:
 def _peak_panel(ax, df, x, y, control):
     v = peak_pct(df, control)
     xe, ye, xs, ys, z = _grid(df, x, y, v)
+    # a diverged run's peaks are where the Newton iteration ran away: shown, but not as numbers
+    *_, div = _grid(df, x, y, df["status"].isin(["diverged", "aborted"]).astype(float))
     mesh = ax.pcolormesh(xe, ye, np.ma.masked_invalid(z), cmap="RdYlBu_r", vmin=-50, vmax=150,
                          edgecolors="white", linewidth=0.5)
     big = len(xs) * len(ys) <= 120
@@ -120,7 +127,8 @@ def _peak_panel(ax, df, x, y, control):
         for i, xx in enumerate(xs):
             if np.isfinite(z[j, i]) and big:
                 out = z[j, i] > 100 or z[j, i] < 0
-                ax.text(xx, yy, f"{z[j, i]:.0f}", ha="center", va="center", fontsize=6.5,
+                text = "div" if div[j, i] == 1 else f"{z[j, i]:.0f}"
+                ax.text(xx, yy, text, ha="center", va="center", fontsize=6.5,
                         fontweight="bold" if out else "normal", color="white" if out else "black")
     _axes(ax, x, y, xs, ys, f"{LABELS[control]}: peak % of range")
     return mesh
@@ -137,7 +145,7 @@ def _axes(ax, x, y, xs, ys, title):
 
 def plot_envelope(results, x: str = "speed_kt", y: str = "height_m", path=None, *, where: dict | None = None,
                   title: str | None = None):
-    """Feasibility map(s) and peak-control maps; results: a sweep folder or its results table.
+    """Feasibility map(s) and peak-control maps; results: sweep folder(s) or a results table.
 
     Peak maps use the conventional rows when there are any (the manoeuvre as asked), else
     PRISM's flown ones. Saves a PNG atomically to ``path`` when given; returns the Figure.
