@@ -1,0 +1,101 @@
+"""``risp knowledge build`` / ``risp knowledge show``: the a priori knowledge base PRISM reads."""
+from __future__ import annotations
+
+import sqlite3
+import time
+from pathlib import Path
+
+import click
+
+_LYNX = {"aircraft": "lynx", "constraint": "heading"}
+
+# The default a priori grid: Lynx pop-ups (5 s, heading constraint) and lateral realignments
+# (the paper's 255 m, zero sideslip), conventional inverse simulation.
+DEFAULT_GRID = (
+    {"base": {**_LYNX, "manoeuvre": {"type": "pop-up", "speed_kt": 100, "height_m": 20, "duration_s": 5}},
+     "method": "inverse",
+     "grid": {"manoeuvre.speed_kt": {"start": 60, "stop": 160, "step": 20},
+              "manoeuvre.height_m": {"start": 10, "stop": 50, "step": 10}}},
+    {"base": {"aircraft": "lynx", "constraint": "sideslip",
+              "manoeuvre": {"type": "lateral-realignment", "speed_kt": 100, "offset_m": 40, "distance_m": 255}},
+     "method": "inverse",
+     "grid": {"manoeuvre.speed_kt": {"start": 60, "stop": 120, "step": 20},
+              "manoeuvre.offset_m": {"start": 20, "stop": 50, "step": 10}}},
+)
+
+
+def default_sweeps():
+    from ..sweep.cases import validate_spec
+    from ..sweep.spec import sweep_from_dict
+
+    return [sweep_from_dict(d, f"<default grid {i}>", validate=validate_spec) for i, d in enumerate(DEFAULT_GRID)]
+
+
+def _kb_case(params: dict) -> dict:
+    from ..sweep.cases import run_case
+    from ..sweep.spec import Case
+
+    rec = run_case(Case("", {}, params["spec"], params["method"]))
+    rec.pop("timehistory", None)  # the knowledge base keeps peaks, not histories
+    return rec
+
+
+@click.group("knowledge")
+def knowledge():
+    """The a priori knowledge base (SQLite) that PRISM's decision tree reads."""
+
+
+@knowledge.command("build")
+@click.option("--grid", "grid_file", type=click.Path(dir_okay=False), default=None, metavar="SPEC",
+              help="sweep file of the cases (default: Lynx pop-ups 60-160 kt x 10-50 m and "
+                   "lateral realignments 60-120 kt x 20-50 m)")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None, metavar="PATH",
+              help="knowledge-base file (default: risp.predictive.knowledge.default_kb_path())")
+def build_cmd(grid_file, out_path):
+    """Run the grid's cases (skipping those already stored) into the knowledge base."""
+    from ..predictive.knowledge import build_knowledge_base, default_kb_path
+    from .sweep import load_sweep_file
+
+    sweeps = [load_sweep_file(grid_file)] if grid_file else default_sweeps()
+    path = Path(out_path) if out_path else default_kb_path()
+    rows = [{"case_id": c.case_id, "method": c.method, "spec": c.spec_dict} for s in sweeps for c in s.cases]
+    click.echo(f"knowledge base {path}: {len(rows)} cases")
+    t0 = time.perf_counter()
+    build_knowledge_base(path, rows, _kb_case)
+    click.echo(f"built in {time.perf_counter() - t0:.1f} s")
+    _show(path)
+
+
+@knowledge.command("show")
+@click.option("--kb", "kb_path", type=click.Path(dir_okay=False), default=None, metavar="PATH",
+              help="knowledge-base file (default: risp.predictive.knowledge.default_kb_path())")
+def show_cmd(kb_path):
+    """Row counts of the knowledge base, by aircraft, manoeuvre, method and status."""
+    from ..errors import SpecError
+    from ..predictive.knowledge import default_kb_path
+
+    path = Path(kb_path) if kb_path else default_kb_path()
+    if not path.is_file():
+        raise SpecError(f"{path}: knowledge base not found (run `risp knowledge build`)")
+    _show(path)
+
+
+def _show(path: Path) -> None:
+    from ..errors import SpecError
+
+    try:
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        try:
+            total = con.execute("SELECT COUNT(*) FROM cases").fetchone()[0]
+            groups = con.execute(
+                "SELECT aircraft, type, method, COALESCE(constraint_, '-'), status, COUNT(*) FROM cases "
+                "GROUP BY 1, 2, 3, 4, 5 ORDER BY 1, 2, 3, 4, 5").fetchall()
+        finally:
+            con.close()
+    except sqlite3.Error as e:
+        raise SpecError(f"{path}: not a knowledge base ({e})") from None
+    click.echo(f"{path}: {total} cases")
+    if groups:
+        w = max(len(f"{a} {t} {m} {c}") for a, t, m, c, *_ in groups)
+        for a, t, m, c, s, n in groups:
+            click.echo(f"  {f'{a} {t} {m} {c}':<{w}}  {s:<18} {n:5d}")
