@@ -1,0 +1,107 @@
+"""`risp sweep`, `risp plot-sweep`, `risp knowledge`: bad input is one line and exit 2; maps are PNGs."""
+import sqlite3
+
+import pandas as pd
+import pytest
+import yaml
+
+from risp.cli.main import run
+from risp.sweep import read_results
+
+BASE = {"aircraft": "lynx", "manoeuvre": {"type": "pop-up", "speed_kt": 100, "height_m": 20, "duration_s": 4},
+        "constraint": "heading", "time_step_s": 0.05}
+GRID = {"manoeuvre.speed_kt": [60, 100], "manoeuvre.height_m": [10, 20]}
+
+
+def write(tmp_path, name="s.yaml", **doc):
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump({"base": BASE, **doc}))
+    return p
+
+
+def one_line_error(capsys):
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("risp: error: ") and "\n" not in err and "Traceback" not in err
+    return err
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("sweep")
+    assert run(["sweep", str(write(tmp, grid=GRID)), "--out", str(tmp / "out"), "--workers", "1"]) == 0
+    return tmp
+
+
+def test_sweep_runs_then_resumes(swept, capsys):
+    assert len(read_results(swept / "out")) == 4
+    assert run(["sweep", str(swept / "s.yaml"), "--out", str(swept / "out"), "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "ran 0 (0 failed), skipped 4 already done" in out
+
+
+@pytest.mark.parametrize("doc, where", [
+    ({"grid": {}}, "no cases"),
+    ({"grid": {"manoeuvre.speed_kt": []}}, "empty value list"),
+    ({"grid": {"manoeuvre.sped_kt": [60]}}, "manoeuvre.sped_kt: unknown field"),
+    ({"grid": {"manoeuvre.speed_kt": [-5]}}, "manoeuvre.speed_kt"),
+])
+def test_bad_sweep_file_exit_2(tmp_path, capsys, doc, where):
+    assert run(["sweep", str(write(tmp_path, **doc)), "--out", str(tmp_path / "o")]) == 2
+    assert where in one_line_error(capsys)
+    assert not (tmp_path / "o").exists()
+
+
+def test_unreachable_scheduler_exit_2(tmp_path, capsys):
+    assert run(["sweep", str(write(tmp_path, grid=GRID)), "--out", str(tmp_path / "o"),
+                "--scheduler", "tcp://127.0.0.1:1"]) == 2
+    assert "Dask scheduler" in one_line_error(capsys)
+    assert not (tmp_path / "o").exists()
+
+
+def test_folder_of_another_sweep_refused_untouched(swept, tmp_path, capsys):
+    before = {p.name: p.stat().st_mtime_ns for p in (swept / "out").iterdir()}
+    other = write(tmp_path, grid={"manoeuvre.speed_kt": [80]})
+    assert run(["sweep", str(other), "--out", str(swept / "out")]) == 2
+    assert "different sweep" in one_line_error(capsys)
+    assert {p.name: p.stat().st_mtime_ns for p in (swept / "out").iterdir()} == before
+
+
+def test_missing_file_and_bad_method_exit_2(tmp_path, capsys):
+    assert run(["sweep", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o")]) == 2
+    assert "cannot read" in one_line_error(capsys)
+    assert run(["sweep", str(write(tmp_path, grid=GRID)), "--out", str(tmp_path / "o"), "--method", "x"]) == 2
+    one_line_error(capsys)
+
+
+def test_plot_sweep_writes_png(swept, tmp_path, capsys):
+    png = tmp_path / "map.png"
+    assert run(["plot-sweep", str(swept / "out"), "--x", "speed_kt", "--y", "height_m", "--out", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_sweep_bad_input_exit_2(swept, tmp_path, capsys):
+    assert run(["plot-sweep", str(tmp_path / "empty")]) == 2
+    assert "results.parquet" in one_line_error(capsys)
+    assert run(["plot-sweep", str(swept / "out"), "--x", "status"]) == 2
+    assert "not a swept parameter" in one_line_error(capsys)
+
+
+def test_knowledge_build_and_show(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("RISP_CACHE", str(tmp_path / "cache"))
+    grid = write(tmp_path, grid={"manoeuvre.speed_kt": [60, 80]})
+    assert run(["knowledge", "build", "--grid", str(grid)]) == 0
+    kb = tmp_path / "cache" / "knowledge.sqlite"
+    with sqlite3.connect(kb) as con:
+        rows = con.execute("SELECT aircraft, type, method, status, max_theta0_pct FROM cases").fetchall()
+    assert len(rows) == 2 and all(r[:3] == ("lynx", "pop-up", "inverse") and r[4] > 0 for r in rows)
+    capsys.readouterr()
+    assert run(["knowledge", "show"]) == 0
+    out = capsys.readouterr().out
+    assert "2 cases" in out and "lynx pop-up inverse heading" in out
+    assert run(["knowledge", "build", "--grid", str(grid), "--out", str(tmp_path / "kb2.sqlite")]) == 0
+    assert (tmp_path / "kb2.sqlite").is_file()
+
+
+def test_knowledge_show_missing_exit_2(tmp_path, capsys):
+    assert run(["knowledge", "show", "--kb", str(tmp_path / "none.sqlite")]) == 2
+    assert "knowledge base not found" in one_line_error(capsys)

@@ -1,0 +1,71 @@
+"""Real sweep cases: run_case records (inverse simulation), 1 and 2 workers identical, maps."""
+import pandas as pd
+import pytest
+
+from risp.errors import SpecError
+from risp.io.kb_schema import COLUMN_NAMES, CONTROLS
+from risp.sweep import read_results, read_timehistory, run_sweep, sweep_from_dict
+from risp.sweep.cases import run_case, validate_spec
+
+BASE = {"aircraft": "lynx", "manoeuvre": {"type": "pop-up", "speed_kt": 100, "height_m": 20, "duration_s": 4},
+        "constraint": "heading", "time_step_s": 0.05}
+
+
+def small(**kw):
+    return sweep_from_dict({"base": BASE, "grid": {"manoeuvre.speed_kt": [60, 100], "manoeuvre.height_m": [10, 20]},
+                            **kw}, validate=validate_spec)
+
+
+def test_run_case_record_has_kb_columns():
+    rec = run_case(small().cases[0])
+    th = rec.pop("timehistory")
+    assert set(rec) <= set(COLUMN_NAMES)
+    assert rec["status"] == "converged" and rec["inverse_runs"] == 1 and rec["method"] == "inverse"
+    assert (rec["aircraft"], rec["type"], rec["speed_kt"], rec["height_m"], rec["duration_s"], rec["constraint_"]) == \
+        ("lynx", "pop-up", 60.0, 10.0, 4.0, "heading")
+    for c in CONTROLS:
+        assert rec[f"min_{c}_deg"] <= rec[f"max_{c}_deg"]
+        assert 0 <= rec[f"min_{c}_pct"] <= rec[f"max_{c}_pct"] <= 100
+        assert rec[f"first_breach_{c}_s"] is None
+    assert isinstance(th, pd.DataFrame) and len(th) == 81 and "theta0_deg" in th
+
+
+def test_breach_and_unbuildable_cases_are_records():
+    sw = sweep_from_dict({"base": BASE, "cases": [{"manoeuvre.speed_kt": 150, "manoeuvre.height_m": 30},
+                                                  {"manoeuvre.speed_kt": 30, "manoeuvre.height_m": 60}]},
+                         validate=validate_spec)
+    hard, bad = (run_case(c) for c in sw.cases)
+    assert hard["status"] in ("limit-breached", "diverged")
+    assert any(hard[f"first_breach_{c}_s"] is not None for c in CONTROLS)
+    assert bad["status"] == "error" and "eq. 9" in bad["error"] and "timehistory" not in bad
+
+
+def test_prism_method_records_strategy_or_clear_error():
+    sw = sweep_from_dict({"base": {**BASE, "horizon_s": 2}, "method": "prism",
+                          "cases": [{"manoeuvre.speed_kt": 60}]}, validate=validate_spec)
+    rec = run_case(sw.cases[0])
+    if rec["status"] == "error":  # PRISM not in this version: one clear line, not a traceback
+        assert "prism" in rec["reason"] and "\n" not in rec["error"]
+    else:
+        assert rec["status"] in ("completed", "completed-modified", "aborted")
+        assert rec["inverse_runs"] >= 1 and rec["horizon_s"] == 2
+
+
+def test_unknown_field_in_grid_is_one_line_spec_error():
+    with pytest.raises(SpecError) as e:
+        sweep_from_dict({"base": BASE, "grid": {"manoeuvre.sped_kt": [60]}}, source="s.yaml", validate=validate_spec)
+    msg = str(e.value)
+    assert msg.startswith("s.yaml: case 0") and "manoeuvre.sped_kt: unknown field" in msg and "\n" not in msg
+
+
+def test_same_table_with_1_and_2_workers(tmp_path):
+    sw = small()
+    tables = []
+    for w in (1, 2):
+        rep = run_sweep(sw, tmp_path / f"w{w}", run_case, workers=w, progress=False)
+        assert (rep.ran, rep.errors) == (4, 0)
+        tables.append(read_results(tmp_path / f"w{w}").drop(columns=["compute_s"]))
+    pd.testing.assert_frame_equal(tables[0], tables[1])
+    assert set(tables[0]["status"]) <= {"converged", "limit-breached"}
+    cid = tables[0]["case_id"].iloc[0]
+    pd.testing.assert_frame_equal(read_timehistory(tmp_path / "w1", cid), read_timehistory(tmp_path / "w2", cid))
