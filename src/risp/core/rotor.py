@@ -33,6 +33,17 @@ _CPSI = np.cos(2.0 * math.pi * np.arange(_NPSI) / _NPSI)
 _SPSI = np.sin(2.0 * math.pi * np.arange(_NPSI) / _NPSI)
 
 
+@njit(cache=True, inline="always")
+def _element(x, c, s, mu, lam, l1c, l1s, th0, tw, t1c, t1s, pb, qb, b0, b1c, b1s):
+    """Blade-element kinematics at (x, psi): (U_T, U_P, pitch, flap) in the module's conventions."""
+    beta = b0 + b1c * c + b1s * s
+    dbeta = -b1c * s + b1s * c
+    ut = x + mu * s
+    up = lam + x * (l1c * c + l1s * s) + x * dbeta + mu * beta * c - x * (pb * s + qb * c)
+    th = th0 + t1c * c + t1s * s + x * tw
+    return ut, up, th, beta
+
+
 @njit(cache=True)
 def _lift_moments(mu, lam, l1c, l1s, th0, tw, t1c, t1s, pb, qb, b0, b1c, b1s):
     """Azimuth-averaged lift integrals: (T, m0, mc, ms).
@@ -47,15 +58,11 @@ def _lift_moments(mu, lam, l1c, l1s, th0, tw, t1c, t1s, pb, qb, b0, b1c, b1s):
     for k in range(_NPSI):
         c = _CPSI[k]
         s = _SPSI[k]
-        beta = b0 + b1c * c + b1s * s
-        dbeta = -b1c * s + b1s * c
-        th_c = th0 + t1c * c + t1s * s
         for i in range(3):
             x = _GX[i]
             w = _GW[i]
-            ut = x + mu * s
-            up = lam + x * (l1c * c + l1s * s) + x * dbeta + mu * beta * c - x * (pb * s + qb * c)
-            l = ut * ut * (th_c + x * tw) - ut * up
+            ut, up, th, _ = _element(x, c, s, mu, lam, l1c, l1s, th0, tw, t1c, t1s, pb, qb, b0, b1c, b1s)
+            l = ut * ut * th - ut * up
             T += w * l
             xl = w * x * l
             m0 += xl
@@ -80,15 +87,10 @@ def _loads(mu, lam, l1c, l1s, th0, tw, t1c, t1s, pb, qb, b0, b1c, b1s, dl):
     for k in range(_NPSI):
         c = _CPSI[k]
         s = _SPSI[k]
-        beta = b0 + b1c * c + b1s * s
-        dbeta = -b1c * s + b1s * c
-        th_c = th0 + t1c * c + t1s * s
         for i in range(3):
             x = _GX[i]
             w = _GW[i]
-            ut = x + mu * s
-            up = lam + x * (l1c * c + l1s * s) + x * dbeta + mu * beta * c - x * (pb * s + qb * c)
-            th = th_c + x * tw
+            ut, up, th, beta = _element(x, c, s, mu, lam, l1c, l1s, th0, tw, t1c, t1s, pb, qb, b0, b1c, b1s)
             l = ut * ut * th - ut * up
             ft = ut * th * up - up * up + dl * ut * ut  # tangential force, opposing rotation
             X += w * (-ft * s + beta * l * c)
