@@ -1,6 +1,9 @@
 """Sweep engine throughput (JSON lines). Dummy case by default; --real uses risp.sweep.cases.run_case.
 
-    python benchmarks/sweep.py [--real] [--speeds 12] [--heights 4] [--workers 1,2] [--storage]
+    python benchmarks/sweep.py [--real] [--speeds 12] [--speed-step 10] [--heights 4] [--workers 1,2] [--storage]
+
+--real: real conventional inverse simulations (5 s Lynx pop-ups at 0.02 s); the forkserver is
+started with the run_case modules preloaded, as `risp sweep` does. Measured numbers: docs/sweeps.md.
 
 --storage also compares time-history storage (one Parquet vs one CSV file per case).
 """
@@ -19,15 +22,16 @@ from risp.sweep import run_sweep, sweep_from_dict
 from risp.sweep.cases import dummy_case
 
 
-def popup_sweep(n_speeds, n_heights, work=None):
+def popup_sweep(n_speeds, n_heights, work=None, speed_step=10.0):
+    """5 s Lynx pop-ups at 0.02 s: speeds 40 + i*speed_step kt by heights 10, 20, ... m."""
     base = {"aircraft": "lynx", "manoeuvre": {"type": "pop-up", "speed_kt": 100, "height_m": 20, "duration_s": 5},
-            "constraint": "heading"}
+            "constraint": "heading", "time_step_s": 0.02}
     if work is not None:
         base["dummy_work"] = work
     return sweep_from_dict({
         "base": base,
         "method": "inverse",
-        "grid": {"manoeuvre.speed_kt": [40 + 10 * i for i in range(n_speeds)],
+        "grid": {"manoeuvre.speed_kt": [40 + speed_step * i for i in range(n_speeds)],
                  "manoeuvre.height_m": [10 + 10 * i for i in range(n_heights)]},
     })
 
@@ -91,6 +95,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--real", action="store_true", help="use risp.sweep.cases.run_case")
     ap.add_argument("--speeds", type=int, default=12)
+    ap.add_argument("--speed-step", type=float, default=10.0)
     ap.add_argument("--heights", type=int, default=4)
     ap.add_argument("--workers", default="1,2")
     ap.add_argument("--work", type=float, default=10.0, help="dummy_work: ~1.5-2 ms of CPU per unit")
@@ -102,7 +107,9 @@ def main():
         case_fn = getattr(cases, "run_case", None)
         if case_fn is None:
             raise SystemExit("risp.sweep.cases.run_case is not available yet")
-    sweep = popup_sweep(a.speeds, a.heights, None if a.real else a.work)
+        cases.prestart_forkserver()  # as `risp sweep` does: workers start with the imports done
+        case_fn(popup_sweep(1, 1).cases[0])  # workers=1 runs in this process: load the compiled core first
+    sweep = popup_sweep(a.speeds, a.heights, None if a.real else a.work, a.speed_step)
     bench_workers(case_fn, sweep, [int(w) for w in a.workers.split(",")])
     if a.storage:
         bench_storage(sweep)
