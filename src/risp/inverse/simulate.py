@@ -7,7 +7,7 @@ import numpy as np
 
 from ..aircraft.load import Aircraft
 from ..core import inverse as core
-from ..core.layout import S
+from ..core.layout import CONTROL_NAMES, S
 from ..trim.trim import TrimCondition, trim_condition
 from .methods import IntegrationMethod
 from .result import InverseResult
@@ -63,7 +63,7 @@ def inverse_simulate(aircraft: Aircraft, manoeuvre, method=None, *, limits_rad: 
     raw = method.solve(aircraft.params, desired, x0, u0)
     if limits_rad is None:
         lim = aircraft.limits_rad()
-        limits_rad = {n: tuple(lim[i]) for i, n in enumerate(("theta0", "theta1s", "theta1c", "theta0tr"))}
+        limits_rad = {n: tuple(lim[i]) for i, n in enumerate(CONTROL_NAMES)}
     res = InverseResult(desired.t, raw.controls, raw.states, desired, raw.iterations, raw.residual,
                         "converged", "", method.name, aircraft.name, dict(limits_rad), raw.hold,
                         params=aircraft.params)

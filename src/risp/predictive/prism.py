@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.inverse import STOPPED_AT_LIMIT
-from ..core.layout import S
+from ..core.layout import CONTROL_NAMES, S, U
 from ..inverse.limits import check_limits
 from ..inverse.methods import IntegrationMethod
 from ..inverse.result import InverseResult
@@ -82,8 +82,7 @@ class _Predictor:
         self.runs += 1
         stop_limits = None
         if stop:
-            names = ("theta0", "theta1s", "theta1c", "theta0tr")
-            stop_limits = np.array([self.limits.get(c, (-np.inf, np.inf)) for c in names], dtype=float)
+            stop_limits = np.array([self.limits.get(c, (-np.inf, np.inf)) for c in CONTROL_NAMES], dtype=float)
         raw = self.method.solve(self.aircraft.params, desired, x0, u0, k0, k_end, stop_limits=stop_limits)
         return desired, raw
 
@@ -92,10 +91,7 @@ class _Predictor:
         t = desired.t
         k_last = raw.fail_index if raw.code != 0 else len(t) - 1
         sl = slice(k0, max(k_last, k0) + 1)
-        sig = {}
-        for name in self.limits:
-            sig[name] = (raw.controls[sl, ["theta0", "theta1s", "theta1c", "theta0tr"].index(name)]
-                         if name in ("theta0", "theta1s", "theta1c", "theta0tr") else raw.states[sl, S[name]])
+        sig = {name: _signal(raw, name, sl) for name in self.limits}
         reps = [r for r in check_limits(t[sl], sig, self.limits) if r.breached]
         if reps:
             r = min(reps, key=lambda r: r.first_breach_s)
@@ -116,14 +112,16 @@ class _Predictor:
         sl = slice(k0, len(t))
         m = 1.0
         for name, (lo, hi) in self.limits.items():
-            if name in ("theta0", "theta1s", "theta1c", "theta0tr"):
-                v = raw.controls[sl, ["theta0", "theta1s", "theta1c", "theta0tr"].index(name)]
-            else:
-                v = raw.states[sl, S[name]]
+            v = _signal(raw, name, sl)
             v = v[np.isfinite(v)]
             if v.size:
                 m = min(m, float(np.min(np.minimum(v - lo, hi - v)) / (hi - lo)))
         return m
+
+
+def _signal(raw, name, sl):
+    """A control or state history of a raw solution, by its layout name."""
+    return raw.controls[sl, U[name]] if name in CONTROL_NAMES else raw.states[sl, S[name]]
 
 
 def _state_at(raw, desired, k):
